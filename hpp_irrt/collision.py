@@ -1,0 +1,138 @@
+"""Configuration validity: bounds and collisions, one at a time or in batches, and clearance.
+
+All checks are Pinocchio batch calls into Coal: :func:`pinocchio.computeCollisions` for one
+configuration, a :class:`pinocchio.GeometryPool` (or a broad-phase pool) and
+:func:`pinocchio.computeCollisionsInParallel` for many, :func:`pinocchio.computeDistances`
+for clearance. Nothing loops over collision pairs in Python.
+
+Security margin
+    Two geometries closer than ``security_margin`` (m) count as colliding. The edge
+    validator (:mod:`hpp_irrt.path_validation`) uses it to make discretised edge checks
+    *certified*: see :func:`hpp_irrt.path_validation.certified_margin`.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from .configuration_space import ConfigurationSpace
+
+
+@dataclass
+class CollisionStats:
+    """Counters of the checks performed (configurations, not pairs) and time inside them."""
+
+    checks: int = 0
+    batch_calls: int = 0
+    seconds: float = 0.0
+
+    def reset(self) -> None:
+        self.checks, self.batch_calls, self.seconds = 0, 0, 0.0
+
+
+@dataclass
+class Clearance:
+    """Smallest distance between the robot and the obstacles, and the pair realising it."""
+
+    distance: float
+    robot_geometry: str
+    obstacle_geometry: str
+    #: nearest points on the robot and on the obstacle (world frame, m)
+    robot_point: np.ndarray = field(repr=False)
+    obstacle_point: np.ndarray = field(repr=False)
+
+
+class CollisionChecker:
+    """Validity checker: a configuration is valid if within bounds and collision free.
+
+    Args:
+        space: the configuration space (bounds).
+        geometry_model: robot + obstacle geometries with their collision pairs.
+        security_margin: distance (m) under which two geometries count as colliding.
+        n_threads: threads of the batched calls (default: the machine's cores).
+        broadphase: use Coal's dynamic AABB tree in batched calls (faster with many
+            obstacles) instead of testing every pair.
+    """
+
+    def __init__(
+        self,
+        space: ConfigurationSpace,
+        geometry_model: pin.GeometryModel,
+        security_margin: float = 0.0,
+        n_threads: int | None = None,
+        broadphase: bool = False,
+    ) -> None:
+        self.space = space
+        self.model = space.model
+        self.geometry_model = geometry_model
+        self.security_margin = float(security_margin)
+        self.n_threads = int(n_threads or os.cpu_count() or 1)
+        self.data = self.model.createData()
+        self.geometry_data = geometry_model.createData()
+        pool_type = pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager if broadphase else pin.GeometryPool
+        self.pool = pool_type(self.model, geometry_model, self.n_threads)
+        for gdata in [self.geometry_data, *self.pool.getGeometryDatas()]:
+            for request in gdata.collisionRequests:
+                request.security_margin = self.security_margin
+        self.stats = CollisionStats()
+
+    # -- single configurations -------------------------------------------------------------
+    def in_collision(self, q: np.ndarray) -> bool:
+        """Whether ``q`` is in collision (bounds not checked)."""
+        start = time.perf_counter()
+        hit = pin.computeCollisions(self.model, self.data, self.geometry_model, self.geometry_data, q, True)
+        self.stats.seconds += time.perf_counter() - start
+        self.stats.checks += 1
+        return bool(hit)
+
+    def is_valid(self, q: np.ndarray) -> bool:
+        """Within bounds and collision free."""
+        return bool(self.space.within_bounds(q)[0]) and not self.in_collision(q)
+
+    def colliding_pairs(self, q: np.ndarray) -> list[tuple[str, str]]:
+        """Names of every colliding pair at ``q`` (for error messages and viewers)."""
+        pin.computeCollisions(self.model, self.data, self.geometry_model, self.geometry_data, q, False)
+        objects = self.geometry_model.geometryObjects
+        pairs = []
+        for k, pair in enumerate(self.geometry_model.collisionPairs):
+            if self.geometry_data.collisionResults[k].isCollision():
+                pairs.append((objects[pair.first].name, objects[pair.second].name))
+        return pairs
+
+    def clearance(self, q: np.ndarray) -> Clearance:
+        """Smallest robot–obstacle distance at ``q`` (negative in penetration), via Coal."""
+        pin.computeDistances(self.model, self.data, self.geometry_model, self.geometry_data, q)
+        results = self.geometry_data.distanceResults
+        k = int(np.argmin([r.min_distance for r in results]))
+        pair = self.geometry_model.collisionPairs[k]
+        objects = self.geometry_model.geometryObjects
+        result = results[k]
+        return Clearance(
+            float(result.min_distance),
+            objects[pair.first].name,
+            objects[pair.second].name,
+            np.array(result.getNearestPoint1()),
+            np.array(result.getNearestPoint2()),
+        )
+
+    # -- many configurations in one call ---------------------------------------------------
+    def collisions(self, Q: np.ndarray) -> np.ndarray:
+        """Collision flag of each row of ``Q`` (shape (M,)), one batched call."""
+        Q = np.atleast_2d(Q)
+        if len(Q) == 0:
+            return np.zeros(0, dtype=bool)
+        start = time.perf_counter()
+        hits = pin.computeCollisionsInParallel(self.n_threads, self.pool, np.asfortranarray(Q.T), True)
+        self.stats.seconds += time.perf_counter() - start
+        self.stats.checks += len(Q)
+        self.stats.batch_calls += 1
+        return np.asarray(hits, dtype=bool)
+
+    def valid(self, Q: np.ndarray) -> np.ndarray:
+        """Validity (bounds and collisions) of each row of ``Q``."""
+        return self.space.within_bounds(Q) & ~self.collisions(Q)

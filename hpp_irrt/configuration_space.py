@@ -1,0 +1,319 @@
+"""The configuration space of a robot: bounds, sampling, Lie-group arithmetic and the metric.
+
+Geometry
+    Configurations are Pinocchio configuration vectors. Arithmetic goes through Pinocchio's
+    Lie-group functions (``integrate``, ``difference``, ``interpolate``, ``normalize``) on
+    the *steering model*: the robot model with its free-flyer root written as R³ × SO(3)
+    (a ``Translation`` joint then a ``Spherical`` joint) and its planar root as R² × SO(2)
+    (``PX``, ``PY``, ``RUBZ``). The configuration layout is unchanged — ``[x y z qx qy qz qw]``
+    and ``[x y cos θ sin θ]`` — but a straight line (geodesic) translates the origin along a
+    segment while the orientation rotates about a fixed axis, which is what a user expects
+    of a rigid part being taken out of a car and what the metric below measures exactly.
+    Tangent vectors are ``(Δp expressed in the world frame, ω expressed in the body frame)``.
+
+Metric
+    ``d(q0, q1) = ‖W · difference(q0, q1)‖₂`` with ``W = diag(1 for translations,
+    w for rotations)``: ``d² = ‖Δp‖² + w² θ²``, θ the angle of the relative rotation, ``w``
+    the *rotation weight* in metres per radian (default: the radius of the robot, so that a
+    radian of rotation counts as much as the displacement of its farthest point).
+
+Batches
+    Many configurations are processed in one C++ call by replicating the steering model:
+    a Pinocchio model made of K independent copies of the robot's joints has the
+    configuration vector ``[q_1, …, q_K]``, so one ``pin.integrate`` on it integrates K
+    configurations exactly. Only the nearest-neighbour search, which must compare a query
+    with every tree node, evaluates the same metric in numpy (``distances``); it is tested
+    against Pinocchio's ``difference``.
+
+Sampling
+    Uniform in the translation bounds, uniform (Haar) on rotations: a standard normal
+    vector in R⁴ (or R² for SO(2)) projected on the group by ``pin.normalize``. It uses the
+    caller's ``numpy.random.Generator`` rather than ``pin.randomConfiguration``, whose C
+    ``rand()`` state is global to the process.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import ConfigurationError, ProblemError
+
+log = logging.getLogger(__name__)
+
+#: Quaternions whose norm is within this tolerance of 1 are normalised silently (rounding
+#: in hand-written files); farther from 1 they are refused.
+QUATERNION_TOLERANCE = 1e-3
+
+
+@dataclass(frozen=True)
+class _Block:
+    """A slice of the configuration vector and its geometry."""
+
+    kind: str  # "vector" (translations, bounded angles), "so3" (quaternion), "so2" (cos, sin)
+    iq: int
+    nq: int
+    iv: int
+    nv: int
+    rotational: bool  # tangent coordinates weighted by the rotation weight
+
+
+def _joint_blocks(joint: pin.JointModel) -> list[tuple[str, int, int, bool]]:
+    """(kind, nq, nv, rotational) pieces of one joint, in configuration order."""
+    name = joint.shortname()
+    if name == "JointModelFreeFlyer":
+        return [("vector", 3, 3, False), ("so3", 4, 3, True)]
+    if name == "JointModelPlanar":
+        return [("vector", 2, 2, False), ("so2", 2, 1, True)]
+    if name == "JointModelSpherical":
+        return [("so3", 4, 3, True)]
+    if name.startswith("JointModelRUB") or "Unbounded" in name:
+        return [("so2", 2, 1, True)]
+    if name.startswith("JointModelRevolute") or name.startswith("JointModelR"):
+        return [("vector", joint.nq, joint.nv, True)]
+    if name == "JointModelComposite":
+        return [piece for sub in joint.extract().joints for piece in _joint_blocks(sub)]
+    if name.startswith("JointModelP") or name == "JointModelTranslation":
+        return [("vector", joint.nq, joint.nv, False)]
+    raise ConfigurationError(f"joint type {name} is not supported by the configuration space")
+
+
+def _steering_joints(joint: pin.JointModel) -> list[pin.JointModel]:
+    """The joint written as a product of vector spaces and rotation groups."""
+    name = joint.shortname()
+    if name == "JointModelFreeFlyer":
+        return [pin.JointModelTranslation(), pin.JointModelSpherical()]
+    if name == "JointModelPlanar":
+        return [pin.JointModelPX(), pin.JointModelPY(), pin.JointModelRUBZ()]
+    return [joint]
+
+
+def _replicate(model: pin.Model, copies: int) -> pin.Model:
+    """A model made of ``copies`` independent copies of ``model``'s joints (steering form)."""
+    batch = pin.Model()
+    for k in range(copies):
+        mapping = {0: 0}
+        for j in range(1, model.njoints):
+            parent = mapping[model.parents[j]]
+            placement = model.jointPlacements[j]
+            for i, joint in enumerate(_steering_joints(model.joints[j])):
+                parent = batch.addJoint(
+                    parent,
+                    joint,
+                    placement if i == 0 else pin.SE3.Identity(),
+                    f"{k}/{model.names[j]}/{i}",
+                )
+            mapping[j] = parent
+    return batch
+
+
+class ConfigurationSpace:
+    """Bounds, sampling, Lie-group arithmetic and metric of a Pinocchio model.
+
+    Args:
+        model: the robot's kinematic model.
+        lower, upper: bounds (nq values) of the vector coordinates; the entries of rotation
+            coordinates (quaternions, (cos, sin) pairs) are ignored.
+        rotation_weight: ``w`` of the metric, metres per radian.
+    """
+
+    def __init__(
+        self, model: pin.Model, lower: np.ndarray, upper: np.ndarray, rotation_weight: float
+    ) -> None:
+        self.model = model
+        self.nq, self.nv = model.nq, model.nv
+        lower = np.asarray(lower, dtype=float).copy()
+        upper = np.asarray(upper, dtype=float).copy()
+        if lower.shape != (self.nq,) or upper.shape != (self.nq,):
+            raise ProblemError(f"bounds must have {self.nq} values, got {lower.shape}, {upper.shape}")
+        if not rotation_weight > 0 or not np.isfinite(rotation_weight):
+            raise ProblemError(f"rotation_weight must be a positive number, got {rotation_weight}")
+        self.rotation_weight = float(rotation_weight)
+        self.blocks: list[_Block] = []
+        iq = iv = 0
+        for j in range(1, model.njoints):
+            for kind, nq, nv, rotational in _joint_blocks(model.joints[j]):
+                self.blocks.append(_Block(kind, iq, nq, iv, nv, rotational))
+                iq, iv = iq + nq, iv + nv
+        self.vector_mask = np.zeros(self.nq, dtype=bool)
+        self.vector_weights = np.zeros(self.nq)
+        self.tangent_weights = np.ones(self.nv)
+        for b in self.blocks:
+            if b.kind == "vector":
+                self.vector_mask[b.iq : b.iq + b.nq] = True
+                self.vector_weights[b.iq : b.iq + b.nq] = self.rotation_weight if b.rotational else 1.0
+            if b.rotational:
+                self.tangent_weights[b.iv : b.iv + b.nv] = self.rotation_weight
+        for i in np.flatnonzero(self.vector_mask):
+            if not (np.isfinite(lower[i]) and np.isfinite(upper[i])):
+                raise ProblemError(f"bound of coordinate {i} is not finite: [{lower[i]}, {upper[i]}]")
+            if lower[i] > upper[i]:
+                raise ProblemError(
+                    f"inverted bounds on coordinate {i}: lower {lower[i]} > upper {upper[i]}"
+                )
+        lower[~self.vector_mask], upper[~self.vector_mask] = -1.0, 1.0
+        self.lower, self.upper = lower, upper
+        self._so3 = [b for b in self.blocks if b.kind == "so3"]
+        self._so2 = [b for b in self.blocks if b.kind == "so2"]
+        self._steer = _replicate(model, 1)
+        self._batches: dict[int, tuple[pin.Model, np.ndarray]] = {}
+
+    # -- single configurations -------------------------------------------------------------
+    def neutral(self) -> np.ndarray:
+        return pin.neutral(self._steer)
+
+    def integrate(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """``q ⊕ v``: the configuration reached from ``q`` along the tangent vector ``v``."""
+        return pin.integrate(self._steer, q, v)
+
+    def difference(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+        """``q1 ⊖ q0``: the tangent vector at ``q0`` that leads to ``q1``."""
+        return pin.difference(self._steer, q0, q1)
+
+    def interpolate(self, q0: np.ndarray, q1: np.ndarray, t: float) -> np.ndarray:
+        """The point at fraction ``t`` of the geodesic from ``q0`` to ``q1``."""
+        return pin.interpolate(self._steer, q0, q1, float(t))
+
+    def norm(self, v: np.ndarray) -> float:
+        """Weighted norm of a tangent vector (metres)."""
+        return float(np.linalg.norm(self.tangent_weights * v))
+
+    def distance(self, q0: np.ndarray, q1: np.ndarray) -> float:
+        """Metric distance (metres) between two configurations."""
+        return self.norm(self.difference(q0, q1))
+
+    # -- many configurations in one call ---------------------------------------------------
+    def _batch(self, n: int) -> tuple[pin.Model, np.ndarray]:
+        capacity = 64
+        while capacity < n:
+            capacity *= 2
+        if capacity not in self._batches:
+            model = _replicate(self.model, capacity)
+            self._batches[capacity] = (model, pin.neutral(model))
+        return self._batches[capacity]
+
+    def differences(self, Q0: np.ndarray, Q1: np.ndarray) -> np.ndarray:
+        """Row-wise ``Q1[i] ⊖ Q0[i]`` (shape (M, nv)) in one Pinocchio call."""
+        Q0, Q1 = np.atleast_2d(Q0), np.atleast_2d(Q1)
+        m = len(Q0)
+        if m == 0:
+            return np.zeros((0, self.nv))
+        model, neutral = self._batch(m)
+        a, b = neutral.copy(), neutral.copy()
+        a[: m * self.nq], b[: m * self.nq] = Q0.ravel(), Q1.ravel()
+        return pin.difference(model, a, b)[: m * self.nv].reshape(m, self.nv)
+
+    def integrates(self, Q: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """Row-wise ``Q[i] ⊕ V[i]`` (shape (M, nq)) in one Pinocchio call."""
+        Q, V = np.atleast_2d(Q), np.atleast_2d(V)
+        m = len(Q)
+        if m == 0:
+            return np.zeros((0, self.nq))
+        model, neutral = self._batch(m)
+        q = neutral.copy()
+        q[: m * self.nq] = Q.ravel()
+        v = np.zeros(model.nv)
+        v[: m * self.nv] = V.ravel()
+        return pin.integrate(model, q, v)[: m * self.nq].reshape(m, self.nq)
+
+    def interpolates(self, Q0: np.ndarray, Q1: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Row-wise geodesic interpolation ``Q0[i] ⊕ t[i]·(Q1[i] ⊖ Q0[i])``."""
+        V = self.differences(Q0, Q1)
+        return self.integrates(Q0, np.asarray(t, dtype=float).reshape(-1, 1) * V)
+
+    def along(self, Q0: np.ndarray, V: np.ndarray, edge: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Points ``Q0[edge[k]] ⊕ t[k]·V[edge[k]]``: samples along many edges at once."""
+        return self.integrates(Q0[edge], t.reshape(-1, 1) * V[edge])
+
+    def weighted_norms(self, V: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(np.atleast_2d(V) * self.tangent_weights, axis=1)
+
+    def pairwise_distances(self, Qa: np.ndarray, Qb: np.ndarray) -> np.ndarray:
+        """Metric distances between every row of ``Qa`` (K) and of ``Qb`` (N): shape (K, N).
+
+        Vectorised in numpy for the nearest-neighbour search (no Python loop over nodes):
+        vector coordinates by weighted differences, SO(3) blocks by the angle
+        ``θ = 4·atan2(‖a − s·b‖, ‖a + s·b‖)`` between unit quaternions (s the sign of a·b),
+        SO(2) blocks by the angle between unit complex numbers — the same values as
+        ``distance`` (Pinocchio's ``difference``), as the tests check.
+        """
+        Qa, Qb = np.atleast_2d(Qa), np.atleast_2d(Qb)
+        m = self.vector_mask
+        A = Qa[:, m] * self.vector_weights[m]
+        B = Qb[:, m] * self.vector_weights[m]
+        d2 = (A * A).sum(1)[:, None] + (B * B).sum(1)[None, :] - 2.0 * A @ B.T
+        np.maximum(d2, 0.0, out=d2)
+        w2 = self.rotation_weight**2
+        for b in self._so3:
+            qa, qb = Qa[:, b.iq : b.iq + 4], Qb[:, b.iq : b.iq + 4]
+            dot = np.abs(qa @ qb.T)
+            np.minimum(dot, 1.0, out=dot)
+            theta = 4.0 * np.arctan2(np.sqrt(2.0 - 2.0 * dot), np.sqrt(2.0 + 2.0 * dot))
+            d2 += w2 * theta * theta
+        for b in self._so2:
+            ca, sa = Qa[:, b.iq, None], Qa[:, b.iq + 1, None]
+            cb, sb = Qb[None, :, b.iq], Qb[None, :, b.iq + 1]
+            theta = np.arctan2(ca * sb - sa * cb, ca * cb + sa * sb)
+            d2 += w2 * theta * theta
+        return np.sqrt(d2)
+
+    def distances(self, q: np.ndarray, Q: np.ndarray) -> np.ndarray:
+        """Metric distances from ``q`` to every row of ``Q``."""
+        return self.pairwise_distances(np.asarray(q)[None, :], Q)[0]
+
+    # -- sampling and checks ---------------------------------------------------------------
+    def sample(self, rng: np.random.Generator, n: int = 1) -> np.ndarray:
+        """``n`` configurations uniform in the bounds (Haar on rotations), shape (n, nq)."""
+        Q = np.empty((n, self.nq))
+        m = self.vector_mask
+        Q[:, m] = rng.uniform(self.lower[m], self.upper[m], size=(n, int(m.sum())))
+        rotation = ~m
+        if rotation.any():
+            Q[:, rotation] = rng.standard_normal((n, int(rotation.sum())))
+            model, neutral = self._batch(n)
+            q = neutral.copy()
+            q[: n * self.nq] = Q.ravel()
+            Q = pin.normalize(model, q)[: n * self.nq].reshape(n, self.nq)
+        return Q
+
+    def within_bounds(self, Q: np.ndarray) -> np.ndarray:
+        """Whether each configuration's vector coordinates lie inside the bounds."""
+        Q = np.atleast_2d(Q)
+        m = self.vector_mask
+        return np.all((Q[:, m] >= self.lower[m]) & (Q[:, m] <= self.upper[m]), axis=1)
+
+    def check(self, q: np.ndarray | list[float], what: str = "configuration") -> np.ndarray:
+        """Validate a configuration given by a user and return it (normalised).
+
+        Raises :class:`ConfigurationError` for a wrong size, NaN/inf, a rotation part that is
+        not close to unit norm, or coordinates out of bounds. Quaternions within
+        ``QUATERNION_TOLERANCE`` of unit norm are normalised (hand-written values such as
+        0.7071 are not exactly unit); farther from 1 they are refused, since they are more
+        likely a mistake (wrong order, missing component) than rounding.
+        """
+        q = np.asarray(q, dtype=float).ravel()
+        if q.shape != (self.nq,):
+            raise ConfigurationError(f"{what}: expected {self.nq} values, got {q.size}: {q.tolist()}")
+        if not np.all(np.isfinite(q)):
+            raise ConfigurationError(f"{what}: contains NaN or inf: {q.tolist()}")
+        for b in self._so3 + self._so2:
+            part = q[b.iq : b.iq + b.nq]
+            norm = float(np.linalg.norm(part))
+            if abs(norm - 1.0) > QUATERNION_TOLERANCE:
+                name = "quaternion" if b.kind == "so3" else "(cos θ, sin θ) pair"
+                raise ConfigurationError(
+                    f"{what}: {name} {part.tolist()} (coordinates {b.iq}..{b.iq + b.nq - 1}) has "
+                    f"norm {norm:.6g}, not 1; refusing to guess the intended rotation"
+                )
+        q = pin.normalize(self._steer, q)
+        bad = np.flatnonzero(self.vector_mask & ((q < self.lower) | (q > self.upper)))
+        if bad.size:
+            i = int(bad[0])
+            raise ConfigurationError(
+                f"{what}: coordinate {i} = {q[i]:.6g} is out of bounds "
+                f"[{self.lower[i]:.6g}, {self.upper[i]:.6g}]"
+            )
+        return q

@@ -1,0 +1,247 @@
+"""Robot and scene models: URDF files turned into Pinocchio models and Coal geometries.
+
+A *robot* is a URDF whose root link is attached to the world by a chosen root joint:
+
+====================  ==========================  ====  ====
+root joint            configuration               nq    nv
+====================  ==========================  ====  ====
+``freeflyer``         x y z qx qy qz qw  (SE(3))  7     6
+``planar``            x y cos θ sin θ    (SE(2))  4     3
+``translation2d``     x y                (R²)     2     2
+====================  ==========================  ====  ====
+
+A *scene* is a list of URDFs of fixed links (the HPP way to describe obstacles); their
+collision geometries are attached to the universe joint of the robot's geometry model, so
+that one :func:`pinocchio.computeCollisions` call checks the robot against everything.
+
+Bad files fail early with a :class:`~hpp_irrt.errors.ModelError` naming the file, the link
+and the value: malformed XML (with line and column), a mesh that does not exist, an unknown
+root-joint type.
+"""
+
+from __future__ import annotations
+
+import logging
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import ModelError
+from .resources import package_dirs as default_package_dirs
+
+log = logging.getLogger(__name__)
+
+ROOT_JOINTS = ("freeflyer", "planar", "translation2d")
+
+
+def make_root_joint(kind: str) -> pin.JointModel:
+    """The Pinocchio joint model of a root-joint type (see the module docstring)."""
+    if kind == "freeflyer":
+        return pin.JointModelFreeFlyer()
+    if kind == "planar":
+        return pin.JointModelPlanar()
+    if kind == "translation2d":
+        joint = pin.JointModelComposite(2)
+        joint.addJoint(pin.JointModelPX())
+        joint.addJoint(pin.JointModelPY())
+        return joint
+    raise ModelError(f"unknown root joint type {kind!r}; known types: {', '.join(ROOT_JOINTS)}")
+
+
+def resolve_uri(uri: str, base_dir: Path, package_dirs: list[str]) -> Path | None:
+    """Resolve a URDF file reference (``package://``, ``file://``, relative or absolute).
+
+    Returns ``None`` when no candidate exists.
+    """
+    if uri.startswith("package://"):
+        rest = uri[len("package://") :]
+        for root in package_dirs:
+            candidate = Path(root) / rest
+            if candidate.exists():
+                return candidate
+        return None
+    if uri.startswith("file://"):
+        uri = uri[len("file://") :]
+    candidate = Path(uri)
+    if not candidate.is_absolute():
+        candidate = base_dir / candidate
+    return candidate if candidate.exists() else None
+
+
+def check_urdf(urdf: Path, package_dirs: list[str]) -> ET.Element:
+    """Parse ``urdf`` and check that every mesh it references exists.
+
+    Raises :class:`ModelError` naming the file (and line/column, or link and mesh).
+    """
+    if not urdf.is_file():
+        raise ModelError(f"{urdf}: no such URDF file")
+    try:
+        root = ET.parse(urdf).getroot()
+    except ET.ParseError as exc:
+        line, column = exc.position
+        raise ModelError(f"{urdf}: malformed URDF (XML error at line {line}, column {column}): {exc}") from exc
+    if root.tag != "robot":
+        raise ModelError(f"{urdf}: malformed URDF: root element is <{root.tag}>, expected <robot>")
+    if root.find("link") is None:
+        raise ModelError(f"{urdf}: malformed URDF: no <link> element")
+    for link in root.iter("link"):
+        for kind in ("collision", "visual"):
+            for element in link.iter(kind):
+                mesh = element.find("geometry/mesh")
+                if mesh is None:
+                    continue
+                filename = mesh.get("filename", "")
+                if resolve_uri(filename, urdf.parent, package_dirs) is None:
+                    raise ModelError(
+                        f"{urdf}: link {link.get('name')!r} ({kind}): mesh file {filename!r} not "
+                        f"found (searched relative to {urdf.parent} and in package dirs "
+                        f"{package_dirs})"
+                    )
+    return root
+
+
+def _package_dirs_for(urdf: Path, extra: list[str] | None) -> list[str]:
+    # The URDF's own folder and its parent let ``package://<pkg>/...`` point at a sibling
+    # package, as ROS tools allow.
+    return [*(extra or []), *default_package_dirs(), str(urdf.parent), str(urdf.parent.parent)]
+
+
+@dataclass
+class RobotModel:
+    """A robot: kinematic model, collision and visual geometry, and where they came from."""
+
+    model: pin.Model
+    collision_model: pin.GeometryModel
+    visual_model: pin.GeometryModel
+    urdf: Path
+    root_joint: str
+
+    @property
+    def nq(self) -> int:
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        return self.model.nv
+
+    def radius(self) -> float:
+        """Radius (m) of a sphere centred at the root-joint origin enclosing the collision geometry.
+
+        Used as the default rotation weight of the metric: one radian of rotation then moves
+        the farthest point of the body by about one metre of "distance".
+        """
+        data = self.model.createData()
+        q = pin.neutral(self.model)
+        gdata = self.collision_model.createData()
+        pin.updateGeometryPlacements(self.model, data, self.collision_model, gdata, q)
+        radius = 0.0
+        root = data.oMi[1] if self.model.njoints > 1 else pin.SE3.Identity()
+        for i, obj in enumerate(self.collision_model.geometryObjects):
+            geometry = obj.geometry
+            geometry.computeLocalAABB()
+            aabb = geometry.aabb_local
+            lo, hi = np.asarray(aabb.min_), np.asarray(aabb.max_)
+            placement = root.actInv(gdata.oMg[i])
+            for corner in np.array(np.meshgrid(*zip(lo, hi, strict=True))).T.reshape(-1, 3):
+                radius = max(radius, float(np.linalg.norm(placement.act(corner))))
+        return radius
+
+
+def load_robot(
+    urdf: str | Path, root_joint: str, package_dirs: list[str] | None = None
+) -> RobotModel:
+    """Load ``urdf`` with ``root_joint`` (``freeflyer``, ``planar`` or ``translation2d``)."""
+    urdf = Path(urdf).expanduser().resolve()
+    joint = make_root_joint(root_joint)
+    dirs = _package_dirs_for(urdf, package_dirs)
+    check_urdf(urdf, dirs)
+    try:
+        model = pin.buildModelFromUrdf(str(urdf), joint)
+        collision = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.COLLISION, package_dirs=dirs)
+        visual = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.VISUAL, package_dirs=dirs)
+    except (ValueError, RuntimeError) as exc:
+        raise ModelError(f"{urdf}: Pinocchio could not build the model: {exc}") from exc
+    if len(collision.geometryObjects) == 0:
+        raise ModelError(f"{urdf}: the robot has no <collision> geometry: nothing to check")
+    model.name = model.name or urdf.stem
+    return RobotModel(model, collision, visual, urdf, root_joint)
+
+
+@dataclass
+class Scene:
+    """Obstacles: geometries fixed in the world, loaded from URDFs of fixed links."""
+
+    urdfs: list[Path] = field(default_factory=list)
+    collision_objects: list[pin.GeometryObject] = field(default_factory=list)
+    visual_objects: list[pin.GeometryObject] = field(default_factory=list)
+
+
+def _world_objects(urdf: Path, kind: pin.GeometryType, dirs: list[str]) -> list[pin.GeometryObject]:
+    model = pin.buildModelFromUrdf(str(urdf))
+    if model.nq != 0:
+        names = [model.names[i] for i in range(1, model.njoints)]
+        raise ModelError(
+            f"{urdf}: a scene URDF must contain fixed joints only; movable joints: {names}"
+        )
+    geometry = pin.buildGeomFromUrdf(model, str(urdf), kind, package_dirs=dirs)
+    objects = []
+    for obj in geometry.geometryObjects:
+        # Fixed links only: every geometry hangs from the universe joint and its placement,
+        # relative to that joint, is already its world placement.
+        placement = obj.placement
+        world = pin.GeometryObject(obj)
+        world.name = f"{urdf.stem}/{obj.name}"
+        world.parentJoint = 0
+        world.parentFrame = 0
+        world.placement = placement
+        objects.append(world)
+    return objects
+
+
+def load_scene(urdfs: list[str | Path], package_dirs: list[str] | None = None) -> Scene:
+    """Load obstacle URDFs (fixed links only) into world-fixed geometry objects."""
+    scene = Scene()
+    for entry in urdfs:
+        urdf = Path(entry).expanduser().resolve()
+        dirs = _package_dirs_for(urdf, package_dirs)
+        check_urdf(urdf, dirs)
+        try:
+            scene.collision_objects += _world_objects(urdf, pin.GeometryType.COLLISION, dirs)
+            scene.visual_objects += _world_objects(urdf, pin.GeometryType.VISUAL, dirs)
+        except (ValueError, RuntimeError) as exc:
+            raise ModelError(f"{urdf}: Pinocchio could not build the scene: {exc}") from exc
+        scene.urdfs.append(urdf)
+    return scene
+
+
+def build_collision_model(robot: RobotModel, scene: Scene) -> pin.GeometryModel:
+    """One geometry model holding the robot's and the scene's collision objects.
+
+    Collision pairs: every robot geometry against every obstacle. Robots here are single
+    rigid bodies; for articulated robots, pairs between geometries of non-adjacent bodies
+    are added too (self-collision), adjacent bodies being allowed to touch.
+    """
+    geom = pin.GeometryModel()
+    robot_ids = [geom.addGeometryObject(pin.GeometryObject(o)) for o in robot.collision_model.geometryObjects]
+    obstacle_ids = [geom.addGeometryObject(pin.GeometryObject(o)) for o in scene.collision_objects]
+    for r in robot_ids:
+        for o in obstacle_ids:
+            geom.addCollisionPair(pin.CollisionPair(r, o))
+    model = robot.model
+    for a in robot_ids:
+        for b in robot_ids:
+            ja, jb = geom.geometryObjects[a].parentJoint, geom.geometryObjects[b].parentJoint
+            if a < b and ja != jb and model.parents[ja] != jb and model.parents[jb] != ja:
+                geom.addCollisionPair(pin.CollisionPair(a, b))
+    return geom
+
+
+def build_visual_model(robot: RobotModel, scene: Scene) -> pin.GeometryModel:
+    """The robot's and the scene's visual objects in one geometry model (for the viewer)."""
+    geom = pin.GeometryModel()
+    for obj in [*robot.visual_model.geometryObjects, *scene.visual_objects]:
+        geom.addGeometryObject(pin.GeometryObject(obj))
+    return geom

@@ -1,0 +1,15 @@
+"""Planners: one class per module, each with an interruptible ``step()``.
+
+``Planner`` (:mod:`.base`) gives ``start_solve / step / finish_solve`` (HPP) and ``solve``
+bounded by termination conditions (OMPL). :mod:`.extension` holds the classical
+extension shared by all RRT variants.
+"""
+
+from .base import Planner, PlannerStats, Solution
+from .extension import Extension
+from .rrt import RRT, RRTOptions
+from .rrt_connect import RRTConnect, RRTConnectOptions
+
+PLANNERS: dict[str, type[Planner]] = {"rrt": RRT, "rrtconnect": RRTConnect}
+
+__all__ = ["PLANNERS", "RRT", "Extension", "Planner", "PlannerStats", "RRTConnect", "RRTConnectOptions", "RRTOptions", "Solution"]

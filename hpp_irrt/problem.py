@@ -1,0 +1,347 @@
+"""Planning problems: robot, scene, bounds, start and goal — and the TOML files describing them.
+
+A :class:`Problem` is HPP's ``Problem``: it owns the configuration space, the validity
+checker and the path validation that planners use, and it checks its query (start and goal
+inside the bounds and collision free) when it is built.
+
+Problem files (``scenes/problems/<name>.toml``; a user's own file is loaded the same way)::
+
+    name = "hole"
+    [robot]
+    urdf = "../../robots/cube/cube.urdf"   # relative to the file, absolute, or package://
+    root_joint = "freeflyer"               # freeflyer | planar | translation2d
+    # rotation_weight = 0.17               # metres per radian (default: the robot's radius)
+    [scene]
+    urdfs = []                             # obstacle URDFs (fixed links)
+    generator = "wall_with_hole"           # optional named generator (scene_generators)
+    [scene.parameters]
+    hole_size = 0.34
+    [bounds]                               # bounds of the root translation, metres
+    lower = [-1, -1, -1]
+    upper = [1, 1, 1]
+    [start]                                # {xyz, rpy} | {xy, theta} | {xy} | {q}
+    xyz = [-0.7, 0.5, 0.5]
+    [goal]
+    xyz = [0.7, -0.5, -0.5]
+    [planner]                              # optional defaults
+    resolution = 0.01
+    extend_step = 0.2
+    [guide]                                # optional path for a simulated user
+    waypoints = [{xyz = [-0.7, 0.5, 0.5]}, {xyz = [0.7, -0.5, -0.5]}]
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .collision import CollisionChecker
+from .configuration_space import ConfigurationSpace
+from .errors import ConfigurationError, HppIrrtError, ProblemError
+from .model import ROOT_JOINTS, RobotModel, Scene, build_collision_model, load_robot, load_scene
+from .path_validation import DiscretizedPathValidation, certified_margin
+from .resources import cache_dir, package_dirs, problems_dir
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+log = logging.getLogger(__name__)
+
+_TRANSLATION_DIMS = {"freeflyer": 3, "planar": 2, "translation2d": 2}
+
+
+class Problem:
+    """A planning query with everything needed to solve it.
+
+    Args:
+        robot: the robot model.
+        scene: the obstacles.
+        lower, upper: bounds of the root joint's translation (3 values for a free flyer,
+            2 for planar and translation2d), metres.
+        start, goal: configurations (validated: size, NaN, unit rotations, bounds, collisions).
+        name: a name for reports.
+        resolution: edge discretisation step, metric units.
+        extend_step: RRT extension length ε, metric units.
+        rotation_weight: metres per radian in the metric (default: the robot's radius).
+        security_margin: collision margin (m); ``None`` means :func:`certified_margin`, which
+            makes discretised edges collision free between samples too.
+        guide: optional waypoints (N, nq) a simulated user follows (may collide).
+        reference: optional known collision-free waypoints (proof of solvability).
+        source: the problem file, if any.
+        parameters: the scene generator's parameters, if any.
+    """
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        scene: Scene,
+        lower: np.ndarray | list[float],
+        upper: np.ndarray | list[float],
+        start: np.ndarray | list[float],
+        goal: np.ndarray | list[float] | None,
+        *,
+        name: str = "problem",
+        description: str = "",
+        resolution: float = 0.01,
+        extend_step: float = 0.2,
+        rotation_weight: float | None = None,
+        security_margin: float | None = None,
+        guide: np.ndarray | None = None,
+        reference: np.ndarray | None = None,
+        source: Path | None = None,
+        parameters: dict[str, Any] | None = None,
+    ) -> None:
+        self.robot, self.scene = robot, scene
+        self.name, self.description = name, description
+        self.source = source
+        self.parameters = dict(parameters or {})
+        if not resolution > 0:
+            raise ProblemError(f"{name}: resolution must be > 0, got {resolution}")
+        if not extend_step > 0:
+            raise ProblemError(f"{name}: extend_step must be > 0, got {extend_step}")
+        self.resolution, self.extend_step = float(resolution), float(extend_step)
+        self.radius = robot.radius()
+        self.rotation_weight = float(rotation_weight or max(self.radius, 1e-3))
+        full_lower, full_upper = self._full_bounds(lower, upper)
+        self.space = ConfigurationSpace(robot.model, full_lower, full_upper, self.rotation_weight)
+        if security_margin is None:
+            security_margin = certified_margin(self.resolution, self.radius, self.rotation_weight)
+        self.security_margin = float(security_margin)
+        self.geometry_model = build_collision_model(robot, scene)
+        self.checker = CollisionChecker(self.space, self.geometry_model, self.security_margin)
+        self.path_validation = DiscretizedPathValidation(self.space, self.checker, self.resolution)
+        self.q_start = self.check_query(start, "start")
+        self.q_goal = None if goal is None else self.check_query(goal, "goal")
+        self.guide = None if guide is None else self._check_waypoints(guide, "guide")
+        self.reference = None if reference is None else self._check_waypoints(reference, "reference")
+        self.checker.stats.reset()
+
+    @property
+    def root_joint(self) -> str:
+        return self.robot.root_joint
+
+    def _full_bounds(self, lower, upper) -> tuple[np.ndarray, np.ndarray]:
+        dims = _TRANSLATION_DIMS[self.robot.root_joint]
+        lower = np.asarray(lower, dtype=float).ravel()
+        upper = np.asarray(upper, dtype=float).ravel()
+        for what, values in (("lower", lower), ("upper", upper)):
+            if values.shape != (dims,):
+                raise ProblemError(
+                    f"{self.name}: bounds.{what} must have {dims} values for a "
+                    f"{self.robot.root_joint} root joint, got {values.size}: {values.tolist()}"
+                )
+        for i in range(dims):
+            if not lower[i] < upper[i]:
+                raise ProblemError(
+                    f"{self.name}: inverted or empty bounds on axis {'xyz'[i]}: lower "
+                    f"{lower[i]} >= upper {upper[i]}"
+                )
+        model = self.robot.model
+        full_lower = model.lowerPositionLimit.copy()
+        full_upper = model.upperPositionLimit.copy()
+        full_lower[:dims], full_upper[:dims] = lower, upper
+        return full_lower, full_upper
+
+    def check_query(self, q, what: str) -> np.ndarray:
+        """Validate a query configuration: raises naming the value or the colliding pair."""
+        q = self.space.check(q, f"{self.name}: {what}")
+        if self.checker.in_collision(q):
+            pairs = self.checker.colliding_pairs(q)
+            clearance = self.checker.clearance(q)
+            if pairs:
+                detail = f"{pairs[0][0]} collides with {pairs[0][1]}"
+            else:
+                detail = (
+                    f"{clearance.robot_geometry} is {clearance.distance * 1000:.1f} mm from "
+                    f"{clearance.obstacle_geometry}, closer than the security margin "
+                    f"{self.security_margin * 1000:.1f} mm (lower `resolution` to reduce it)"
+                )
+            raise ConfigurationError(f"{self.name}: {what} configuration {q.tolist()} is in collision: {detail}")
+        return q
+
+    def _check_waypoints(self, waypoints, what: str) -> np.ndarray:
+        waypoints = np.atleast_2d(np.asarray(waypoints, dtype=float))
+        return np.array([self.space.check(q, f"{self.name}: {what} waypoint {i}") for i, q in enumerate(waypoints)])
+
+    def __repr__(self) -> str:
+        return (
+            f"Problem({self.name!r}, {self.robot.root_joint} robot {self.robot.urdf.name}, "
+            f"{len(self.scene.collision_objects)} obstacles)"
+        )
+
+
+# -- problem files --------------------------------------------------------------------------
+
+
+def shipped_problems() -> list[str]:
+    """Names of the problems shipped with hpp-irrt."""
+    return sorted(p.stem for p in problems_dir().glob("*.toml"))
+
+
+def find_problem_file(name_or_path: str | Path) -> Path:
+    """The file of a shipped problem name, or the given path."""
+    path = Path(name_or_path).expanduser()
+    if path.suffix == ".toml" or path.exists():
+        if not path.is_file():
+            raise ProblemError(f"{path}: no such problem file")
+        return path.resolve()
+    shipped = problems_dir() / f"{name_or_path}.toml"
+    if shipped.is_file():
+        return shipped
+    raise ProblemError(
+        f"unknown problem {str(name_or_path)!r}: not a file, and not a shipped problem "
+        f"({', '.join(shipped_problems())})"
+    )
+
+
+def _require(table: dict, key: str, where: str, source: Path) -> Any:
+    if key not in table:
+        raise ProblemError(f"{source}: missing key {key!r} in [{where}]")
+    return table[key]
+
+
+def parse_configuration(entry: Any, root_joint: str, nq: int, where: str) -> np.ndarray:
+    """A configuration from a problem-file entry: ``{q}``, ``{xyz, rpy}``, ``{xy, theta}``, ``{xy}``."""
+    if not isinstance(entry, dict):
+        raise ProblemError(f"{where}: expected a table such as {{xyz = [...]}}, got {entry!r}")
+    if "q" in entry:
+        q = np.asarray(entry["q"], dtype=float).ravel()
+        if q.shape != (nq,):
+            raise ProblemError(f"{where}: q must have {nq} values for this robot, got {q.size}")
+        return q
+    try:
+        if root_joint == "freeflyer":
+            xyz = np.asarray(entry["xyz"], dtype=float)
+            rpy = np.asarray(entry.get("rpy", [0.0, 0.0, 0.0]), dtype=float)
+            if xyz.shape != (3,) or rpy.shape != (3,):
+                raise ProblemError(f"{where}: xyz and rpy need 3 values each, got {xyz.tolist()}, {rpy.tolist()}")
+            return pin.SE3ToXYZQUAT(pin.SE3(pin.rpy.rpyToMatrix(rpy), xyz))
+        if root_joint == "planar":
+            xy = np.asarray(entry["xy"], dtype=float)
+            if xy.shape != (2,):
+                raise ProblemError(f"{where}: xy needs 2 values, got {xy.tolist()}")
+            theta = float(entry.get("theta", 0.0))
+            model = pin.Model()
+            model.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "root")
+            return pin.integrate(model, pin.neutral(model), np.array([*xy, theta]))
+        xy = np.asarray(entry["xy"], dtype=float)
+        if xy.shape != (2,):
+            raise ProblemError(f"{where}: xy needs 2 values, got {xy.tolist()}")
+        return xy
+    except KeyError as exc:
+        raise ProblemError(f"{where}: missing key {exc.args[0]!r} (or give q = [...])") from exc
+    except (TypeError, ValueError) as exc:
+        raise ProblemError(f"{where}: bad value: {exc}") from exc
+
+
+def _generated_scene(generator: str, parameters: dict[str, Any], source: Path) -> Path:
+    from . import scene_generators
+
+    try:
+        xml = scene_generators.generate(generator, **parameters)
+    except KeyError as exc:
+        raise ProblemError(f"{source}: [scene] generator: {exc.args[0]}") from exc
+    except (TypeError, ValueError) as exc:
+        raise ProblemError(f"{source}: [scene] generator {generator!r}: {exc}") from exc
+    digest = hashlib.sha1(xml.encode()).hexdigest()[:12]
+    path = cache_dir() / "scenes" / f"{generator}_{digest}.urdf"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if not path.exists():
+        tmp = path.with_suffix(".tmp")
+        tmp.write_text(xml)
+        tmp.replace(path)
+    return path
+
+
+def load_problem(
+    name_or_path: str | Path,
+    parameters: dict[str, Any] | None = None,
+    **options: Any,
+) -> Problem:
+    """Load a shipped problem by name (``"hole"``) or a problem file by path.
+
+    Args:
+        parameters: overrides of the scene generator's parameters (e.g. ``hole_size``).
+        options: overrides of :class:`Problem` keyword arguments (``resolution``,
+            ``extend_step``, ``rotation_weight``, ``security_margin``).
+    """
+    source = find_problem_file(name_or_path)
+    try:
+        data = tomllib.loads(source.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ProblemError(f"{source}: not valid TOML: {exc}") from exc
+    base = source.parent
+    dirs = package_dirs()
+
+    def resolve(entry: str) -> Path:
+        if entry.startswith("package://"):
+            from .model import resolve_uri
+
+            found = resolve_uri(entry, base, dirs)
+            if found is None:
+                raise ProblemError(f"{source}: cannot resolve {entry!r} in {dirs}")
+            return found
+        path = Path(entry).expanduser()
+        return path if path.is_absolute() else (base / path).resolve()
+
+    robot_table = _require(data, "robot", "robot", source)
+    root_joint = _require(robot_table, "root_joint", "robot", source)
+    if root_joint not in ROOT_JOINTS:
+        raise ProblemError(f"{source}: [robot] root_joint {root_joint!r} unknown; known: {', '.join(ROOT_JOINTS)}")
+    robot = load_robot(resolve(_require(robot_table, "urdf", "robot", source)), root_joint)
+    scene_table = data.get("scene", {})
+    urdfs = [resolve(u) for u in scene_table.get("urdfs", [])]
+    scene_parameters = {**scene_table.get("parameters", {}), **(parameters or {})}
+    if "generator" in scene_table:
+        urdfs.append(_generated_scene(scene_table["generator"], scene_parameters, source))
+    elif parameters:
+        raise ProblemError(f"{source}: has no [scene] generator, so it takes no parameters {parameters}")
+    scene = load_scene(urdfs)
+    bounds = _require(data, "bounds", "bounds", source)
+    nq = robot.nq
+
+    def configuration(entry, where):
+        return parse_configuration(entry, root_joint, nq, f"{source}: {where}")
+
+    start = configuration(_require(data, "start", "start", source), "[start]")
+    goal = configuration(data["goal"], "[goal]") if "goal" in data else None
+    planner = data.get("planner", {})
+    kwargs: dict[str, Any] = {
+        "resolution": planner.get("resolution", 0.01),
+        "extend_step": planner.get("extend_step", 0.2),
+        "rotation_weight": robot_table.get("rotation_weight"),
+        "security_margin": planner.get("security_margin"),
+    }
+    kwargs.update(options)
+    extras = {}
+    for key in ("guide", "reference"):
+        if key in data:
+            waypoints = _require(data[key], "waypoints", key, source)
+            extras[key] = np.array([configuration(w, f"[{key}] waypoint {i}") for i, w in enumerate(waypoints)])
+    try:
+        return Problem(
+            robot,
+            scene,
+            _require(bounds, "lower", "bounds", source),
+            _require(bounds, "upper", "bounds", source),
+            start,
+            goal,
+            name=data.get("name", source.stem),
+            description=data.get("description", ""),
+            source=source,
+            parameters=scene_parameters,
+            **kwargs,
+            **extras,
+        )
+    except HppIrrtError as exc:
+        if str(source) in str(exc):
+            raise
+        raise type(exc)(f"{source}: {exc}") from exc

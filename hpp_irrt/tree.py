@@ -1,0 +1,113 @@
+"""The search tree: preallocated node arrays, parents, labels and vectorised neighbour search.
+
+Nodes live in one ``(capacity, nq)`` array that doubles when full, so adding a node is
+O(1) and a nearest-neighbour query is one vectorised distance computation over all nodes
+(:meth:`ConfigurationSpace.pairwise_distances`), never a Python loop over nodes.
+
+Labels (paper §3.2.6) are per-node arrays: ``collisions`` (extensions from this node that
+met an obstacle), ``extensions`` (attempts), ``goal_distance`` (metric distance to the goal).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .configuration_space import ConfigurationSpace
+
+#: Distance-matrix entries computed at once by batched nearest-neighbour queries.
+_BLOCK = 1 << 22
+
+
+class Tree:
+    """A tree of configurations rooted at ``root``."""
+
+    def __init__(self, space: ConfigurationSpace, root: np.ndarray, capacity: int = 1024) -> None:
+        self.space = space
+        self._nodes = np.empty((capacity, space.nq))
+        self._parents = np.empty(capacity, dtype=np.int64)
+        self.collisions = np.zeros(capacity, dtype=np.int64)
+        self.extensions = np.zeros(capacity, dtype=np.int64)
+        self.goal_distance = np.full(capacity, np.inf)
+        #: order in which nodes were added, as the planner iteration that added them
+        self.iteration = np.zeros(capacity, dtype=np.int64)
+        self.n = 0
+        self.add(root, -1)
+
+    def __len__(self) -> int:
+        return self.n
+
+    @property
+    def nodes(self) -> np.ndarray:
+        """Configurations of the nodes, shape (n, nq) (a view: do not modify)."""
+        return self._nodes[: self.n]
+
+    @property
+    def parents(self) -> np.ndarray:
+        """Parent index of each node (-1 for the root)."""
+        return self._parents[: self.n]
+
+    def _grow(self, needed: int) -> None:
+        capacity = len(self._nodes)
+        if needed <= capacity:
+            return
+        while capacity < needed:
+            capacity *= 2
+        for name in ("_nodes", "_parents", "collisions", "extensions", "goal_distance", "iteration"):
+            old = getattr(self, name)
+            fill = np.inf if name == "goal_distance" else 0
+            new = np.full((capacity, *old.shape[1:]), fill, dtype=old.dtype)
+            new[: self.n] = old[: self.n]
+            setattr(self, name, new)
+
+    def add(self, q: np.ndarray, parent: int, iteration: int = 0) -> int:
+        """Add one node; returns its index."""
+        return int(self.add_many(np.asarray(q)[None, :], np.array([parent]), iteration)[0])
+
+    def add_many(self, Q: np.ndarray, parents: np.ndarray, iteration: int = 0) -> np.ndarray:
+        """Add nodes ``Q`` with parents ``parents``; returns their indices."""
+        m = len(Q)
+        self._grow(self.n + m)
+        idx = np.arange(self.n, self.n + m)
+        self._nodes[idx] = Q
+        self._parents[idx] = parents
+        self.iteration[idx] = iteration
+        self.n += m
+        return idx
+
+    def nearest_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Index of and distance to the nearest node of each row of ``Q``."""
+        Q = np.atleast_2d(Q)
+        idx = np.empty(len(Q), dtype=np.int64)
+        dist = np.empty(len(Q))
+        rows = max(1, _BLOCK // max(self.n, 1))
+        for a in range(0, len(Q), rows):
+            D = self.space.pairwise_distances(Q[a : a + rows], self.nodes)
+            k = np.argmin(D, axis=1)
+            idx[a : a + rows] = k
+            dist[a : a + rows] = D[np.arange(len(k)), k]
+        return idx, dist
+
+    def nearest(self, q: np.ndarray) -> tuple[int, float]:
+        idx, dist = self.nearest_many(np.asarray(q)[None, :])
+        return int(idx[0]), float(dist[0])
+
+    def k_nearest(self, q: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """The ``k`` nearest nodes to ``q`` (fewer if the tree is smaller), nearest first."""
+        d = self.space.distances(q, self.nodes)
+        k = min(k, self.n)
+        idx = np.argpartition(d, k - 1)[:k] if k < self.n else np.arange(self.n)
+        order = np.argsort(d[idx], kind="stable")
+        return idx[order], d[idx][order]
+
+    def path_to_root(self, i: int) -> np.ndarray:
+        """Node indices from the root to node ``i``."""
+        chain = []
+        while i >= 0:
+            chain.append(i)
+            i = int(self._parents[i])
+        return np.array(chain[::-1], dtype=np.int64)
+
+    def edges(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(parent, child)`` index arrays of every edge."""
+        child = np.arange(1, self.n)
+        return self.parents[1:].copy(), child
