@@ -1,0 +1,152 @@
+"""The ``hpp-irrt`` command line: ``plan`` (and the subcommands of other modules).
+
+Results go to standard output (the command's product); diagnostics go through
+``logging`` to standard error (``-v`` for more).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Callable, Sequence
+
+from .errors import HppIrrtError
+
+log = logging.getLogger("hpp_irrt")
+
+
+def _out(text: str) -> None:
+    sys.stdout.write(text + "\n")
+    sys.stdout.flush()
+
+
+def parse_parameters(items: Sequence[str]) -> dict[str, float | int | str]:
+    """``["hole_size=0.3"]`` → ``{"hole_size": 0.3}`` (numbers parsed)."""
+    parameters: dict[str, float | int | str] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise argparse.ArgumentTypeError(f"--param expects NAME=VALUE, got {item!r}")
+        for cast in (int, float):
+            try:
+                parameters[key] = cast(value)
+                break
+            except ValueError:
+                continue
+        else:
+            parameters[key] = value
+    return parameters
+
+
+def positive_float(text: str) -> float:
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
+def add_problem_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--problem", required=True, help="shipped problem name or TOML file")
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="scene generator parameter (e.g. hole_size=0.3)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--time-limit", type=positive_float, default=10.0, help="seconds (> 0)")
+    parser.add_argument("--json", help="write the run record (figures and path) to this file")
+    parser.add_argument("--html", help="write a standalone meshcat replay to this file")
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from .problem import load_problem
+    from .run import plan
+
+    problem = load_problem(args.problem, parse_parameters(args.param))
+    run, solution, path = plan(problem, args.planner, args.seed, args.time_limit, None)
+    _out(run.summary())
+    if args.json:
+        run.write(args.json)
+        _out(f"wrote {args.json}")
+    if args.html:
+        from .viewer import PlanningViewer, close_server
+
+        try:
+            viewer = PlanningViewer(problem)
+            for i, tree in enumerate(solution.trees):
+                viewer.show_tree(tree, name=f"tree{i}")
+            if path is not None:
+                viewer.show_path(path)
+                viewer.animate(path)
+            viewer.save_html(args.html)
+        finally:
+            close_server()
+        _out(f"wrote {args.html}")
+    return 0 if run.solved else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .planners import PLANNERS
+
+    parser = argparse.ArgumentParser(prog="hpp-irrt", description="Interactive motion planning on Pinocchio and Coal")
+    parser.add_argument("-v", "--verbose", action="count", default=0)
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("plan", help="solve a problem with an automatic planner")
+    add_problem_arguments(p)
+    p.add_argument("--planner", choices=sorted(PLANNERS), default="rrtconnect")
+    p.set_defaults(func=_cmd_plan)
+    for register in _extensions():
+        register(sub)
+    return parser
+
+
+def _register_animate(sub: argparse._SubParsersAction) -> None:
+    from .locomotion import cli
+
+    cli.add_animate_parser(sub)
+    sub.choices["animate"].set_defaults(func=cli.run_animate)
+
+
+def _extensions() -> list[Callable[[argparse._SubParsersAction], None]]:
+    """Subcommands contributed by other modules (interactive sessions, animation, bench)."""
+    registers = []
+    for module, attribute in (
+        ("hpp_irrt.session_cli", "register"),
+        ("hpp_irrt.locomotion.cli", None),
+        ("hpp_irrt.bench.cli", "register"),
+    ):
+        if attribute is None:
+            try:
+                __import__(module)
+            except ModuleNotFoundError as exc:
+                if exc.name and module.startswith(exc.name):
+                    continue
+                raise
+            registers.append(_register_animate)
+            continue
+        try:
+            mod = __import__(module, fromlist=[attribute or ""])
+        except ModuleNotFoundError as exc:
+            if exc.name and module.startswith(exc.name):
+                continue
+            raise
+        registers.append(getattr(mod, attribute))
+    return registers
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(
+        level=logging.WARNING - 10 * min(args.verbose, 2), format="%(levelname)s %(name)s: %(message)s"
+    )
+    try:
+        return int(args.func(args))
+    except HppIrrtError as exc:
+        log.error("%s", exc)
+        _out(f"error: {exc}")
+        return 2
+    except KeyboardInterrupt:
+        _out("interrupted")
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
