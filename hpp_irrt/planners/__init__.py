@@ -7,9 +7,10 @@ extension shared by all RRT variants.
 
 from .base import Planner, PlannerStats, Solution
 from .extension import Extension
+from .irrt import IRRT, IRRTOptions
 from .rrt import RRT, RRTOptions
 from .rrt_connect import RRTConnect, RRTConnectOptions
 
-PLANNERS: dict[str, type[Planner]] = {"rrt": RRT, "rrtconnect": RRTConnect}
+PLANNERS: dict[str, type[Planner]] = {"rrt": RRT, "rrtconnect": RRTConnect, "irrt": IRRT}
 
-__all__ = ["PLANNERS", "RRT", "Extension", "Planner", "PlannerStats", "RRTConnect", "RRTConnectOptions", "RRTOptions", "Solution"]
+__all__ = ["IRRT", "IRRTOptions", "PLANNERS", "RRT", "Extension", "Planner", "PlannerStats", "RRTConnect", "RRTConnectOptions", "RRTOptions", "Solution"]

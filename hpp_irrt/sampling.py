@@ -1,0 +1,78 @@
+"""Sampling along the resulting pseudo-force ``Fr`` (paper §3.2.3, SAMPLED CONFIG).
+
+A guided sample is drawn in the tangent space at the user's configuration, from a
+Gaussian centred on ``q_user ⊕ λ·Fr`` whose covariance is an ellipsoid stretched along
+``Fr``::
+
+    v = λ·Fr + W⁻¹ (σ⊥·z + (σ∥ − σ⊥)(e·z)·e),   z ~ N(0, I),   q_rand = q_user ⊕ v
+
+where ``W`` is the metric's weight matrix (so σ are metres of the configuration metric),
+``e = W·Fr / ‖W·Fr‖`` the direction of ``Fr`` and ``σ∥ = √(σ⊥² + (κ·λ‖Fr‖)²) > σ⊥``.
+``σ⊥`` stands for the user's precision: small for an expert, larger for a novice.
+
+A fraction of samples is uniform (as RRT's, with its goal bias) so that the planner stays
+probabilistically complete and can leave the parts of the user's path that collide: with
+probability ``β`` while the user is active, and always when the user is idle (then
+``activity = 0`` and IRRT *is* RRT: same random draws, same tree).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .configuration_space import ConfigurationSpace
+
+
+@dataclass(frozen=True)
+class SamplingOptions:
+    """Constants of the guided sampler.
+
+    Attributes:
+        uniform_fraction: β, share of uniform samples while the user is active.
+        sigma: σ⊥ (metric units, m), spread of guided samples across ``Fr``.
+        stretch: κ, stretch of the ellipsoid along ``Fr`` (σ∥ = √(σ⊥² + (κλ‖Fr‖)²)).
+        gain: λ, the mean is ``q_user ⊕ λ·Fr``.
+    """
+
+    uniform_fraction: float = 0.1
+    sigma: float = 0.1
+    stretch: float = 1.0
+    gain: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.uniform_fraction <= 1.0:
+            raise ValueError(f"uniform_fraction (beta) must be in [0, 1], got {self.uniform_fraction}")
+        if not self.sigma > 0:
+            raise ValueError(f"sigma must be > 0, got {self.sigma}")
+        if self.stretch < 0 or self.gain < 0:
+            raise ValueError(f"stretch and gain must be >= 0, got {self.stretch}, {self.gain}")
+
+
+def guided_samples(
+    space: ConfigurationSpace,
+    rng: np.random.Generator,
+    q_user: np.ndarray,
+    fr: np.ndarray,
+    n: int,
+    options: SamplingOptions,
+) -> np.ndarray:
+    """``n`` samples from the ellipsoidal Gaussian along ``Fr`` around ``q_user`` (clipped to
+    the bounds)."""
+    w = space.tangent_weights
+    mean = options.gain * fr
+    wf = w * mean
+    norm = float(np.linalg.norm(wf))
+    z = rng.standard_normal((n, space.nv))
+    sigma = options.sigma
+    u = sigma * z
+    if norm > 1e-12:
+        e = wf / norm
+        sigma_par = float(np.hypot(sigma, options.stretch * norm))
+        u += (sigma_par - sigma) * (z @ e)[:, None] * e[None, :]
+    V = mean[None, :] + u / w[None, :]
+    Q = space.integrates(np.repeat(q_user[None, :], n, 0), V)
+    m = space.vector_mask
+    Q[:, m] = np.clip(Q[:, m], space.lower[m], space.upper[m])
+    return Q
