@@ -1,0 +1,89 @@
+"""The interaction-device abstraction: timestamped configurations in, forces out.
+
+A device is polled by the session's device loop (:mod:`hpp_irrt.session`), at up to
+1 kHz, in a separate process when it can be (``in_process = False``: simulated users,
+SpaceMouse, haptic arms) or in a thread of the main process when it must live there
+(notebook widgets, whose events arrive in the kernel).
+
+``read(t)`` is non-blocking: it returns the latest sample the device has (a configuration
+of the problem's space, the device's own mapping from its pose applied) or ``None`` when
+there is nothing new. ``send_force(f)`` renders the planner's pseudo-force on devices
+that can (haptic arms) and does nothing elsewhere. ``history`` keeps every sample
+returned, for recording.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class DeviceSample:
+    """One sample: device time (s since ``start``) and the user's configuration."""
+
+    t: float
+    q: np.ndarray
+
+
+@dataclass
+class DeviceHistory:
+    """Samples returned by a device, in order (for recording and replay)."""
+
+    t: list[float] = field(default_factory=list)
+    q: list[np.ndarray] = field(default_factory=list)
+
+    def append(self, sample: DeviceSample) -> None:
+        self.t.append(float(sample.t))
+        self.q.append(np.asarray(sample.q, dtype=float).copy())
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.asarray(self.t), (np.asarray(self.q) if self.q else np.zeros((0, 0)))
+
+
+class Device(ABC):
+    """A source of timestamped configurations, optionally rendering forces.
+
+    Attributes:
+        nq: size of the configurations it produces.
+        name: a short name for reports.
+        in_process: whether the device must be polled in the main process (a thread)
+            rather than in the session's device process.
+        has_force_output: whether ``send_force`` renders anything.
+    """
+
+    name: str = "device"
+    in_process: bool = False
+    has_force_output: bool = False
+
+    def __init__(self, nq: int) -> None:
+        self.nq = int(nq)
+        self.history = DeviceHistory()
+
+    def start(self) -> None:
+        """Open the device (called in the process that polls it, before the first read)."""
+
+    @abstractmethod
+    def read(self, t: float) -> DeviceSample | None:
+        """The latest sample at loop time ``t`` (s), or ``None`` if there is nothing new.
+
+        Raises :class:`~hpp_irrt.devices.errors.DeviceDisconnected` when the device is gone.
+        """
+
+    def send_force(self, force: np.ndarray) -> None:
+        """Render the pseudo-force (tangent vector, already scaled and saturated)."""
+
+    def close(self) -> None:
+        """Release the device."""
+
+    def poll(self, t: float) -> DeviceSample | None:
+        """``read`` and keep the sample in ``history``."""
+        sample = self.read(t)
+        if sample is not None:
+            self.history.append(sample)
+        return sample

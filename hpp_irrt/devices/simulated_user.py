@@ -1,0 +1,349 @@
+"""A simulated operator: follows a guide path with minimum-jerk motion, tremor and straying.
+
+The user's configuration at device time ``t`` (s) is::
+
+    q(t) = clamp( g(t) ⊕ [ c(t) + e(t)·s(t) + r(t) ] )
+
+all terms tangent vectors at the nominal point ``g(t)`` (metres for translations, radians
+for rotations), ``⊕`` the configuration space's ``integrate`` and ``clamp`` bringing the
+vector coordinates back inside the bounds (a hand stays in its workspace).
+
+Nominal motion g(t) — minimum jerk (Flash & Hogan, J. Neurosci. 5, 1985)
+    Waypoint to waypoint along the geodesic of each segment, ``g = interpolate(wᵢ, wᵢ₊₁,
+    σ(τ))`` with ``σ(τ) = 10τ³ − 15τ⁴ + 6τ⁵`` and ``τ = (t − tᵢ)/Tᵢ`` ∈ [0, 1]: zero velocity
+    and acceleration at both ends, peak speed 1.875× the mean. The duration of segment i
+    is ``Tᵢ = dᵢ / speed``, ``dᵢ`` its metric length (m) and ``speed`` the dexterity's mean
+    speed (m/s of the metric). The user holds the first waypoint for ``start_delay`` s,
+    dwells ``dwell`` s at each intermediate waypoint, and holds the last one after
+    :attr:`SimulatedUser.duration`.
+
+Tremor r(t) — physiological tremor, 8–12 Hz
+    On each tangent coordinate, a sum of :data:`TREMOR_COMPONENTS` sinusoids with
+    frequencies uniform in [8, 12] Hz and uniform random phases. Amplitudes are chosen so
+    that the RMS over time of the *metric* norm ``‖W·r‖`` equals the dexterity's
+    ``tremor`` (m); rotational coordinates are divided by the rotation weight ``w`` (m/rad).
+    About 0.2 mm RMS at the hand for an expert. Tremor never stops, idle phases included.
+
+Straying s(t) — path-following error, 0.05–0.5 Hz
+    The same construction with :data:`STRAY_COMPONENTS` sinusoids per coordinate,
+    frequencies log-uniform in [0.05, 0.5] Hz, RMS metric norm the dexterity's ``stray``
+    (m): a novice wanders several centimetres off the guide (and cuts through obstacles
+    that the guide grazes), an expert a few millimetres. The envelope ``e(t)`` ∈ [0, 1]
+    (a minimum-jerk ramp over at most 1 s) switches it on when the motion starts and off
+    when it ends, so that the user holds the first and the last waypoints.
+
+Compliance c(t) — a user who follows the planner's hint
+    ``send_force(Fa)`` (a tangent vector at the user's configuration, m) makes the user drift
+    along it: ``dc/dt = k·Fa(t)``, ``k`` the compliance (1/s), ``Fa`` piecewise constant
+    from the device time of the last ``read`` before it was received. ``c`` is accumulated
+    in the tangent space at the nominal point: exact for translations, first order in the
+    offset rotation for rotations (body-frame ω at ``q`` vs at ``g``). Since ``Fa`` is
+    recomputed from the user's configuration, a compliant user converges to where the
+    planner points and keeps that correction afterwards.
+
+``read(t)`` is a pure function of ``t`` and of the forces received so far, all random
+parameters being drawn once from a ``numpy.random.Generator`` seeded with ``seed``.
+"""
+
+from __future__ import annotations
+
+import bisect
+import logging
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..configuration_space import ConfigurationSpace
+from ..errors import ConfigurationError
+from .base import Device, DeviceSample
+from .errors import DeviceError
+
+log = logging.getLogger(__name__)
+
+#: Physiological tremor band (Hz).
+TREMOR_BAND = (8.0, 12.0)
+#: Frequency band of the straying deviation (Hz).
+STRAY_BAND = (0.05, 0.5)
+#: Sinusoids per tangent coordinate.
+TREMOR_COMPONENTS = 3
+STRAY_COMPONENTS = 4
+#: Longest ramp (s) switching straying on and off.
+STRAY_RAMP = 1.0
+
+
+@dataclass(frozen=True)
+class Dexterity:
+    """How well a simulated user follows the guide.
+
+    Attributes:
+        name: a label for reports.
+        speed: mean speed along the guide, m/s of the configuration metric.
+        tremor: RMS metric amplitude of the 8–12 Hz tremor, m.
+        stray: RMS metric amplitude of the 0.05–0.5 Hz deviation from the guide, m.
+        compliance: default rate (1/s) at which the user drifts along the force received
+            (0: ignores it).
+        dwell: pause at each intermediate waypoint, s.
+    """
+
+    name: str = "custom"
+    speed: float = 0.15
+    tremor: float = 0.4e-3
+    stray: float = 0.015
+    compliance: float = 1.0
+    dwell: float = 0.3
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.speed) and self.speed > 0):
+            raise DeviceError(f"dexterity {self.name!r}: speed must be > 0 m/s, got {self.speed}")
+        for key in ("tremor", "stray", "compliance", "dwell"):
+            value = getattr(self, key)
+            if not (np.isfinite(value) and value >= 0):
+                raise DeviceError(f"dexterity {self.name!r}: {key} must be >= 0, got {value}")
+
+    @classmethod
+    def preset(cls, name: str) -> Dexterity:
+        """One of :data:`DEXTERITIES` by name (``novice``, ``medium``, ``expert``)."""
+        try:
+            return DEXTERITIES[name]
+        except KeyError:
+            raise DeviceError(
+                f"unknown dexterity {name!r}; known: {', '.join(DEXTERITIES)}"
+            ) from None
+
+    def with_(self, **changes: float) -> Dexterity:
+        """A copy with some fields changed (e.g. ``tremor=0`` for tests)."""
+        return replace(self, **changes)
+
+
+#: Preset dexterities. A novice is slow, shaky and wanders centimetres off the guide; an
+#: expert is fast and follows within millimetres (tremor ~0.2 mm RMS, NOTES.md).
+DEXTERITIES: dict[str, Dexterity] = {
+    "novice": Dexterity("novice", speed=0.08, tremor=8e-4, stray=0.04, compliance=0.5, dwell=0.6),
+    "medium": Dexterity("medium", speed=0.15, tremor=4e-4, stray=0.015, compliance=1.0, dwell=0.3),
+    "expert": Dexterity("expert", speed=0.25, tremor=2e-4, stray=0.004, compliance=2.0, dwell=0.15),
+}
+
+
+def minimum_jerk(tau: float) -> float:
+    """``σ(τ) = 10τ³ − 15τ⁴ + 6τ⁵`` for τ clipped to [0, 1]."""
+    tau = min(max(tau, 0.0), 1.0)
+    return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
+
+
+class _Oscillator:
+    """A sum of sinusoids per tangent coordinate with a given RMS metric norm."""
+
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        weights: np.ndarray,
+        rms: float,
+        band: tuple[float, float],
+        components: int,
+        log_uniform: bool,
+    ) -> None:
+        nv = len(weights)
+        if log_uniform:
+            f = np.exp(rng.uniform(np.log(band[0]), np.log(band[1]), size=(nv, components)))
+        else:
+            f = rng.uniform(band[0], band[1], size=(nv, components))
+        self.omega = 2.0 * np.pi * f  # rad/s
+        self.phase = rng.uniform(0.0, 2.0 * np.pi, size=(nv, components))
+        # RMS of a sum of K sinusoids of amplitude a with distinct frequencies: a·√(K/2);
+        # over nv coordinates the RMS norm is a·√(nv·K/2).
+        a = rms / np.sqrt(nv * components / 2.0) if nv else 0.0
+        self.amplitude = a / weights  # metres, or radians for rotational coordinates
+        self.active = rms > 0
+
+    def __call__(self, t: float) -> np.ndarray:
+        if not self.active:
+            return np.zeros(len(self.amplitude))
+        return self.amplitude * np.sin(self.omega * t + self.phase).sum(axis=1)
+
+
+class SimulatedUser(Device):
+    """A seeded, reproducible operator following a guide path (see the module docstring).
+
+    Args:
+        space: the configuration space.
+        guide: waypoints, shape (N, nq), N ≥ 1; each within the bounds.
+        dexterity: a preset name (``novice``, ``medium``, ``expert``) or a :class:`Dexterity`.
+        seed: seed of the generator of the tremor and straying parameters.
+        compliance: drift rate along the received force, 1/s (``None``: the dexterity's).
+        start_delay: time holding the first waypoint before moving, s.
+
+    Raises:
+        DeviceError: bad guide shape, waypoint out of bounds (naming it), unknown dexterity,
+            negative compliance or start delay.
+    """
+
+    name = "simulated"
+    in_process = False
+
+    def __init__(
+        self,
+        space: ConfigurationSpace,
+        guide: np.ndarray,
+        dexterity: str | Dexterity = "medium",
+        seed: int = 0,
+        compliance: float | None = None,
+        start_delay: float = 0.5,
+    ) -> None:
+        super().__init__(space.nq)
+        self.space = space
+        if not isinstance(dexterity, Dexterity):
+            dexterity = Dexterity.preset(dexterity)
+        self.dexterity = dexterity
+        self.compliance = float(self.dexterity.compliance if compliance is None else compliance)
+        if not (np.isfinite(self.compliance) and self.compliance >= 0):
+            raise DeviceError(f"compliance must be >= 0 (1/s), got {compliance}")
+        if not (np.isfinite(start_delay) and start_delay >= 0):
+            raise DeviceError(f"start_delay must be >= 0 s, got {start_delay}")
+        self.has_force_output = self.compliance > 0
+        self.start_delay = float(start_delay)
+        self.seed = seed
+        self.waypoints = self._check_guide(guide)
+        self._plan_timing()
+        rng = np.random.default_rng(seed)
+        weights = space.tangent_weights
+        self._tremor = _Oscillator(
+            rng, weights, self.dexterity.tremor, TREMOR_BAND, TREMOR_COMPONENTS, False
+        )
+        self._stray = _Oscillator(
+            rng, weights, self.dexterity.stray, STRAY_BAND, STRAY_COMPONENTS, True
+        )
+        # compliance: forces as (device time from which they apply, force, offset then)
+        self._force_t: list[float] = [0.0]
+        self._force_f: list[np.ndarray] = [np.zeros(space.nv)]
+        self._force_c: list[np.ndarray] = [np.zeros(space.nv)]
+        self._last_read: float | None = None
+        self.forces_received = 0
+        log.debug(
+            "simulated %s user: %d waypoints, %.2f s, compliance %.2f/s",
+            self.dexterity.name,
+            len(self.waypoints),
+            self.duration,
+            self.compliance,
+        )
+
+    # -- construction ----------------------------------------------------------------------
+    def _check_guide(self, guide: np.ndarray) -> np.ndarray:
+        try:
+            guide = np.asarray(guide, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise DeviceError(f"guide must be an array of waypoints: {exc}") from exc
+        if guide.ndim != 2 or guide.shape[0] < 1 or guide.shape[1] != self.space.nq:
+            raise DeviceError(
+                f"guide must have shape (N >= 1, nq = {self.space.nq}), got {guide.shape}"
+            )
+        checked = []
+        for i, q in enumerate(guide):
+            try:
+                checked.append(self.space.check(q, f"guide waypoint {i}"))
+            except ConfigurationError as exc:
+                raise DeviceError(str(exc)) from exc
+        return np.array(checked)
+
+    def _plan_timing(self) -> None:
+        W = self.waypoints
+        lengths = np.array([self.space.distance(W[i], W[i + 1]) for i in range(len(W) - 1)])
+        self.segment_durations = lengths / self.dexterity.speed
+        starts = []
+        t = self.start_delay
+        for i, T in enumerate(self.segment_durations):
+            starts.append(t)
+            t += T
+            if i < len(self.segment_durations) - 1:
+                t += self.dexterity.dwell
+        self.segment_starts = np.array(starts)
+        self._end = t
+        motion = self._end - self.start_delay
+        self._ramp = min(STRAY_RAMP, motion / 2.0)
+
+    @property
+    def duration(self) -> float:
+        """Device time (s) at which the last waypoint is reached."""
+        return self._end
+
+    @property
+    def waypoint_times(self) -> np.ndarray:
+        """Device time (s) at which each waypoint is reached (the first: ``start_delay``)."""
+        ends = self.segment_starts + self.segment_durations
+        return np.concatenate([[self.start_delay], ends])
+
+    # -- the model -------------------------------------------------------------------------
+    def nominal(self, t: float) -> np.ndarray:
+        """The minimum-jerk point ``g(t)`` on the guide (no tremor, straying or drift)."""
+        W = self.waypoints
+        if len(W) == 1 or t <= self.start_delay:
+            return W[0].copy()
+        if t >= self._end:
+            return W[-1].copy()
+        i = int(np.searchsorted(self.segment_starts, t, side="right")) - 1
+        T = self.segment_durations[i]
+        tau = 1.0 if T <= 0 else (t - self.segment_starts[i]) / T
+        if tau >= 1.0:
+            return W[i + 1].copy()  # dwelling
+        return self.space.interpolate(W[i], W[i + 1], minimum_jerk(tau))
+
+    def envelope(self, t: float) -> float:
+        """``e(t)``: 0 before the motion and after it, 1 in between, minimum-jerk ramps."""
+        if self._ramp <= 0:
+            return 0.0
+        rise = minimum_jerk((t - self.start_delay) / self._ramp)
+        fall = minimum_jerk((self._end - t) / self._ramp)
+        return min(rise, fall)
+
+    def tremor(self, t: float) -> np.ndarray:
+        """``r(t)``, tangent vector (m, rad)."""
+        return self._tremor(t)
+
+    def stray(self, t: float) -> np.ndarray:
+        """``e(t)·s(t)``, tangent vector (m, rad)."""
+        e = self.envelope(t)
+        return e * self._stray(t) if e > 0 else np.zeros(self.space.nv)
+
+    def drift(self, t: float) -> np.ndarray:
+        """``c(t)``, the integrated compliance offset at device time ``t``."""
+        k = bisect.bisect_right(self._force_t, t) - 1
+        k = max(k, 0)
+        dt = max(t - self._force_t[k], 0.0)
+        return self._force_c[k] + self.compliance * dt * self._force_f[k]
+
+    def configuration_at(self, t: float) -> np.ndarray:
+        """``q(t)`` — a pure function of ``t`` and the forces received so far."""
+        offset = self.tremor(t) + self.stray(t)
+        if self.compliance > 0:
+            offset = offset + self.drift(t)
+        q = self.space.integrate(self.nominal(t), offset)
+        m = self.space.vector_mask
+        q[m] = np.clip(q[m], self.space.lower[m], self.space.upper[m])
+        return q
+
+    # -- Device ----------------------------------------------------------------------------
+    def read(self, t: float) -> DeviceSample | None:
+        """The user's configuration at ``t``; ``None`` if ``t`` is not after the last read."""
+        t = float(t)
+        if self._last_read is not None and t <= self._last_read:
+            return None
+        self._last_read = t
+        return DeviceSample(t, self.configuration_at(t))
+
+    def send_force(self, force: np.ndarray) -> None:
+        """Receive ``Fa`` (tangent vector, m): drift along it from the last read's time on."""
+        if self.compliance <= 0:
+            return
+        f = np.asarray(force, dtype=float).ravel()
+        if f.shape != (self.space.nv,):
+            raise DeviceError(f"force must have {self.space.nv} values, got {f.size}")
+        if not np.all(np.isfinite(f)):
+            log.warning("simulated user: ignoring a non-finite force %s", f.tolist())
+            return
+        t = max(self._last_read or 0.0, self._force_t[-1])
+        if t == self._force_t[-1]:
+            self._force_f[-1] = f  # replaces a force that never acted
+        else:
+            self._force_c.append(self.drift(t))
+            self._force_t.append(t)
+            self._force_f.append(f)
+        self.forces_received += 1

@@ -1,0 +1,228 @@
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from hpp_irrt.devices import DeviceError
+from hpp_irrt.devices.simulated_user import (
+    DEXTERITIES,
+    Dexterity,
+    SimulatedUser,
+    minimum_jerk,
+)
+
+from .conftest import se3, space_of
+
+QUIET = Dexterity("quiet", speed=0.2, tremor=0.0, stray=0.0, compliance=0.0, dwell=0.4)
+
+
+def test_minimum_jerk_profile():
+    assert minimum_jerk(0.0) == 0.0 and minimum_jerk(1.0) == pytest.approx(1.0)
+    assert minimum_jerk(0.5) == pytest.approx(0.5)
+    h = 1e-4
+    for tau in (0.0, 1.0):  # zero velocity and acceleration at both ends
+        v = (minimum_jerk(tau + h) - minimum_jerk(tau - h)) / (2 * h)
+        assert abs(v) < 1e-6
+    taus = np.linspace(0, 1, 101)
+    assert np.all(np.diff([minimum_jerk(x) for x in taus]) > 0)
+    assert (minimum_jerk(0.5 + h) - minimum_jerk(0.5 - h)) / (2 * h) == pytest.approx(1.875)
+
+
+def test_passes_through_waypoints_at_zero_velocity(ff, guide):
+    user = SimulatedUser(ff, guide, QUIET, start_delay=0.5)
+    times = user.waypoint_times
+    assert times[0] == 0.5 and times[-1] == pytest.approx(user.duration)
+    lengths = [ff.distance(guide[i], guide[i + 1]) for i in range(2)]
+    assert user.duration == pytest.approx(0.5 + sum(lengths) / QUIET.speed + QUIET.dwell)
+    h = 1e-3
+    for i, t in enumerate(times):
+        q = user.configuration_at(t)
+        assert ff.distance(q, guide[i]) < 1e-9
+        # metric speed just around the waypoint is ~0 (quadratic in h), far below the mean
+        before = ff.distance(user.configuration_at(t - h), q) / h
+        after = ff.distance(q, user.configuration_at(t + h)) / h
+        assert before < 1e-3 * QUIET.speed and after < 1e-3 * QUIET.speed
+    # before the start it holds the first waypoint, after the end the last one
+    assert ff.distance(user.configuration_at(0.0), guide[0]) < 1e-12
+    assert ff.distance(user.configuration_at(user.duration + 5), guide[-1]) < 1e-12
+
+
+def test_progress_is_monotonic_and_follows_the_geodesic(ff, guide):
+    user = SimulatedUser(ff, guide, QUIET)
+    t0, t1 = user.segment_starts[0], user.segment_starts[0] + user.segment_durations[0]
+    ts = np.linspace(t0, t1, 200)
+    Q = np.array([user.configuration_at(t) for t in ts])
+    d_from = np.array([ff.distance(guide[0], q) for q in Q])
+    d_to = np.array([ff.distance(q, guide[1]) for q in Q])
+    assert np.all(np.diff(d_from) >= -1e-12) and np.all(np.diff(d_to) <= 1e-12)
+    # on the geodesic: d(w0, q) + d(q, w1) = d(w0, w1)
+    np.testing.assert_allclose(d_from + d_to, ff.distance(guide[0], guide[1]), atol=1e-9)
+    # the midpoint in time is the geodesic midpoint (σ(1/2) = 1/2), via the space
+    mid = user.configuration_at((t0 + t1) / 2)
+    assert ff.distance(mid, ff.interpolate(guide[0], guide[1], 0.5)) < 1e-9
+
+
+def test_quaternion_stays_unit_with_all_perturbations(ff, guide):
+    user = SimulatedUser(ff, guide, "novice", seed=3, compliance=2.0)
+    for t in np.linspace(0, user.duration + 1, 300):
+        if 5 < t < 5.1:
+            user.read(t)
+            user.send_force(np.array([0.1, 0, 0, 0.5, 0.2, -0.3]))
+        q = user.configuration_at(t)
+        assert np.linalg.norm(q[3:]) == pytest.approx(1.0, abs=1e-12)
+        assert ff.within_bounds(q)[0]
+
+
+def test_same_seed_same_samples_different_seed_different(ff, guide):
+    ts = np.arange(0, 6, 0.01)
+
+    def run(seed):
+        user = SimulatedUser(ff, guide, "medium", seed=seed)
+        return np.array([user.read(t).q for t in ts])
+
+    a, b, c = run(7), run(7), run(8)
+    np.testing.assert_array_equal(a, b)
+    assert np.abs(a - c).max() > 1e-5
+
+
+def test_read_returns_none_when_nothing_new(ff, guide):
+    user = SimulatedUser(ff, guide)
+    assert user.read(1.0) is not None
+    assert user.read(1.0) is None and user.read(0.5) is None
+    assert user.poll(1.5).t == 1.5 and len(user.history) == 1
+
+
+def deviation(user, ts, space):
+    """Tangent deviation of the user from the nominal guide point (metric-weighted)."""
+    return np.array(
+        [
+            space.tangent_weights * space.difference(user.nominal(t), user.configuration_at(t))
+            for t in ts
+        ]
+    )
+
+
+def test_tremor_is_in_the_physiological_band_with_the_given_rms(ff, guide):
+    tremor_only = Dexterity("tremor", speed=0.2, tremor=2e-4, stray=0.0, compliance=0.0)
+    user = SimulatedUser(ff, guide, tremor_only, seed=5)
+    fs = 200.0
+    ts = np.arange(0, 20, 1 / fs)
+    D = deviation(user, ts, ff)
+    rms = np.sqrt(np.mean(np.sum(D * D, axis=1)))
+    assert rms == pytest.approx(2e-4, rel=0.15)
+    freqs = np.fft.rfftfreq(len(ts), 1 / fs)
+    power = (np.abs(np.fft.rfft(D, axis=0)) ** 2).sum(axis=1)
+    peak = freqs[np.argmax(power)]
+    assert 8.0 <= peak <= 12.0
+    band = (freqs >= 7.9) & (freqs <= 12.1)
+    assert power[band].sum() > 0.99 * power.sum()
+
+
+def rms_distance_to_guide(dexterity, space, guide, seeds=range(4)):
+    values = []
+    for seed in seeds:
+        user = SimulatedUser(space, guide, dexterity, seed=seed)
+        ts = np.linspace(user.start_delay, user.duration, 400)
+        values += [space.distance(user.nominal(t), user.configuration_at(t)) for t in ts]
+    return float(np.sqrt(np.mean(np.square(values))))
+
+
+def test_novice_strays_more_than_expert(ff, guide):
+    novice = rms_distance_to_guide("novice", ff, guide)
+    medium = rms_distance_to_guide("medium", ff, guide)
+    expert = rms_distance_to_guide("expert", ff, guide)
+    assert novice > 2 * medium > 4 * expert
+    assert 0.01 < novice < 0.08  # several centimetres
+    assert expert < 0.006
+
+
+def test_straying_is_slow(ff, guide):
+    stray_only = Dexterity("stray", speed=0.05, tremor=0.0, stray=0.02, compliance=0.0)
+    user = SimulatedUser(ff, guide, stray_only, seed=2)
+    fs = 20.0
+    ts = np.arange(user.start_delay + 1, user.duration - 1, 1 / fs)
+    D = deviation(user, ts, ff)
+    freqs = np.fft.rfftfreq(len(ts), 1 / fs)
+    power = (np.abs(np.fft.rfft(D - D.mean(0), axis=0)) ** 2).sum(axis=1)
+    assert power[freqs <= 0.6].sum() > 0.95 * power.sum()
+
+
+def test_compliance_drifts_along_a_constant_force(ff, guide):
+    k = 0.5
+    user = SimulatedUser(ff, guide[:1], QUIET, compliance=k)  # holds one waypoint
+    assert user.has_force_output
+    f = np.array([0.1, -0.05, 0.0, 0.0, 0.0, 0.4])
+    user.read(1.0)
+    user.send_force(f)
+    for t in np.arange(1.0, 3.0, 0.01):
+        user.read(t)
+    q = user.read(3.0).q
+    v = ff.difference(guide[0], q)
+    np.testing.assert_allclose(v, k * 2.0 * f, atol=1e-9)  # drifted k·f·(3 − 1)
+    # the force stops: the offset stays
+    user.send_force(np.zeros(6))
+    np.testing.assert_allclose(ff.difference(guide[0], user.read(10.0).q), k * 2.0 * f, atol=1e-9)
+    # deterministic: recomputing an earlier time gives the earlier offset
+    np.testing.assert_allclose(
+        ff.difference(guide[0], user.configuration_at(2.0)), k * f, atol=1e-9
+    )
+
+
+def test_no_compliance_ignores_forces(ff, guide):
+    user = SimulatedUser(ff, guide, QUIET, compliance=0.0)
+    assert not user.has_force_output
+    user.read(0.1)
+    user.send_force(np.ones(6))
+    assert ff.distance(user.read(0.4).q, guide[0]) < 1e-12
+
+
+def test_guide_out_of_bounds_names_the_waypoint(ff, guide):
+    bad = guide.copy()
+    bad[2, 1] = 1.5
+    with pytest.raises(DeviceError, match="waypoint 2.*coordinate 1.*out of bounds"):
+        SimulatedUser(ff, bad)
+
+
+@pytest.mark.parametrize("shape", [(0, 7), (3, 6), (7,)])
+def test_guide_shape_is_checked(ff, shape):
+    with pytest.raises(DeviceError, match="shape"):
+        SimulatedUser(ff, np.zeros(shape))
+
+
+def test_unknown_dexterity_lists_known(ff, guide):
+    with pytest.raises(DeviceError, match="novice, medium, expert"):
+        SimulatedUser(ff, guide, "wizard")
+    with pytest.raises(DeviceError, match="speed"):
+        Dexterity("x", speed=0.0)
+    with pytest.raises(DeviceError, match="compliance"):
+        SimulatedUser(ff, guide, compliance=-1.0)
+
+
+def test_presets_order():
+    n, m, e = (DEXTERITIES[k] for k in ("novice", "medium", "expert"))
+    assert n.speed < m.speed < e.speed
+    assert n.tremor > m.tremor > e.tremor == pytest.approx(2e-4)
+    assert n.stray > m.stray > e.stray
+
+
+def test_planar_and_translation2d():
+    planar = space_of("planar")
+    g = np.array([[-0.5, 0.0, 1.0, 0.0], [0.5, 0.3, np.cos(2.5), np.sin(2.5)]])
+    user = SimulatedUser(planar, g, "novice", seed=1)
+    for t in np.linspace(0, user.duration, 50):
+        q = user.configuration_at(t)
+        assert np.hypot(q[2], q[3]) == pytest.approx(1.0, abs=1e-12)
+    quiet = SimulatedUser(planar, g, QUIET)
+    mid = quiet.configuration_at(quiet.start_delay + quiet.segment_durations[0] / 2)
+    assert np.arctan2(mid[3], mid[2]) == pytest.approx(1.25, abs=1e-9)  # half the rotation
+    flat = space_of("translation2d")
+    user = SimulatedUser(flat, np.array([[0.0, 0.0], [0.3, 0.4]]), QUIET, start_delay=0.0)
+    assert user.duration == pytest.approx(0.5 / QUIET.speed)
+    np.testing.assert_allclose(user.configuration_at(user.duration / 2), [0.15, 0.2])
+
+
+def test_orientation_interpolation_uses_the_geodesic(ff):
+    g = np.array([se3([0, 0, 0]), se3([0, 0, 0], [0.0, 0.0, 2.0])])
+    user = SimulatedUser(ff, g, QUIET, start_delay=0.0)
+    t = user.duration / 2
+    R = pin.Quaternion(user.configuration_at(t)[3:]).toRotationMatrix()
+    np.testing.assert_allclose(R, pin.rpy.rpyToMatrix(0, 0, 1.0), atol=1e-9)
