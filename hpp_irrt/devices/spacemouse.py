@@ -1,0 +1,278 @@
+"""A 3Dconnexion SpaceMouse through ``pyspacemouse``: a 6-axis rate controller.
+
+The cap's deflection ``a = (x, y, z, roll, pitch, yaw)`` ∈ [-1, 1]⁶ (``pyspacemouse``'s
+non-blocking ``read()``) is turned into a velocity per axis::
+
+    u_k = sign_k · speed_k · D(a_k),      D(a) = sign(a) · max(|a| − δ, 0) / (1 − δ)
+
+``δ`` the dead zone (fraction of full deflection; ``D`` is continuous and reaches 1 at full
+deflection), ``speed`` in m/s for x, y, z and rad/s for roll, pitch, yaw. ``u`` is mapped to
+the tangent space (:func:`~hpp_irrt.devices.rate_integrator.axis_matrix`) and integrated by
+a :class:`~hpp_irrt.devices.rate_integrator.RateIntegrator` (rotations about world axes,
+translations clamped to the bounds, zero velocity once no report came for ``stale_after``).
+
+A reader thread, started by ``start()`` in the process that polls the device, reads the HID
+device every ``poll_period`` s and publishes the latest deflection under a lock; ``read(t)``
+never blocks. If the reader thread dies (unplugged device), ``read`` raises
+:class:`~hpp_irrt.devices.errors.DeviceDisconnected`.
+
+``pyspacemouse`` is an optional dependency (``pip install "hpp-irrt[spacemouse]"``), imported
+only when a SpaceMouse is used. It needs the hidapi library (Debian: ``libhidapi-dev`` or
+``libhidapi-hidraw0``) and read/write access to ``/dev/hidraw*`` (a udev rule).
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..configuration_space import ConfigurationSpace
+from .base import Device, DeviceSample
+from .errors import DeviceDisconnected, DeviceError, DeviceUnavailable
+from .rate_integrator import AXES, RateIntegrator, axis_matrix
+
+log = logging.getLogger(__name__)
+
+INSTALL_HINT = 'pip install "hpp-irrt[spacemouse]"'
+HIDAPI_HINT = (
+    "the hidapi library is missing: install it (Debian/Ubuntu: apt-get install libhidapi-dev, "
+    "or libhidapi-hidraw0; macOS: brew install hidapi)"
+)
+PERMISSION_HINT = (
+    "permission denied on /dev/hidraw*: add a udev rule giving your user access to the "
+    'SpaceMouse (e.g. KERNEL=="hidraw*", ATTRS{idVendor}=="256f", MODE="0666" in '
+    "/etc/udev/rules.d/99-spacemouse.rules, then replug it)"
+)
+
+
+@dataclass(frozen=True)
+class SpaceMouseOptions:
+    """Rate mapping of a SpaceMouse.
+
+    Attributes:
+        speeds: velocity at full deflection per axis (x, y, z: m/s; roll, pitch, yaw: rad/s).
+        signs: ±1 per axis, to flip an axis.
+        deadzone: ``δ``, fraction of full deflection read as zero.
+        stale_after: s without a HID report after which the velocity reads zero (``None``:
+            never).
+        device: ``pyspacemouse`` device name (``None``: the first one found).
+        device_index: which one of several identical devices.
+        axis_convention: ``pyspacemouse`` axis convention (2.x); ``hid_z_up`` is right-handed
+            with z up, like the scenes.
+        poll_period: s between two reads of the reader thread.
+        world_rotations: rotations about world axes (else about the body's).
+    """
+
+    speeds: tuple[float, ...] = (0.2, 0.2, 0.2, 1.0, 1.0, 1.0)
+    signs: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
+    deadzone: float = 0.05
+    stale_after: float | None = 0.5
+    device: str | None = None
+    device_index: int = 0
+    axis_convention: str | None = "hid_z_up"
+    poll_period: float = 0.001
+    world_rotations: bool = True
+
+    def __post_init__(self) -> None:
+        if len(self.speeds) != len(AXES) or len(self.signs) != len(AXES):
+            raise DeviceError(f"speeds and signs need one value per axis {AXES}")
+        if not all(np.isfinite(s) and s >= 0 for s in self.speeds):
+            raise DeviceError(f"speeds must be >= 0, got {self.speeds}")
+        if not 0.0 <= self.deadzone < 1.0:
+            raise DeviceError(f"deadzone must be in [0, 1), got {self.deadzone}")
+        if not self.poll_period > 0:
+            raise DeviceError(f"poll_period must be > 0 s, got {self.poll_period}")
+
+
+def deadzone(a: np.ndarray, delta: float) -> np.ndarray:
+    """``D(a) = sign(a)·max(|a| − δ, 0)/(1 − δ)``, clipped to [-1, 1]."""
+    a = np.clip(np.asarray(a, dtype=float), -1.0, 1.0)
+    return np.sign(a) * np.maximum(np.abs(a) - delta, 0.0) / (1.0 - delta)
+
+
+def _import_pyspacemouse() -> Any:
+    try:
+        return importlib.import_module("pyspacemouse")
+    except ImportError as exc:
+        raise DeviceUnavailable(
+            f"the SpaceMouse needs pyspacemouse, which is not installed: {INSTALL_HINT}"
+        ) from exc
+    except OSError as exc:  # older easyhid load hidapi at import
+        raise DeviceUnavailable(f"cannot load pyspacemouse: {HIDAPI_HINT} ({exc})") from exc
+
+
+def _open_error(exc: BaseException) -> DeviceError:
+    """The device error explaining why ``pyspacemouse.open`` failed."""
+    text = str(exc)
+    lowered = text.lower()
+    if isinstance(exc, PermissionError) or "permission" in lowered or "failed to open" in lowered:
+        return DeviceUnavailable(
+            f"SpaceMouse found but cannot be opened: {PERMISSION_HINT} ({text})"
+        )
+    if isinstance(exc, AttributeError) or "hid api" in lowered or "hidapi" in lowered:
+        return DeviceUnavailable(f"cannot talk to HID devices: {HIDAPI_HINT} ({text})")
+    if "no connected" in lowered or "not found" in lowered or "no hid device" in lowered:
+        return DeviceUnavailable(
+            "no SpaceMouse found: plug it in (it should appear in /dev/hidraw*), or name it "
+            f"with SpaceMouseOptions(device=...) ({text})"
+        )
+    if isinstance(exc, ValueError):
+        return DeviceError(f"SpaceMouse: {text}")
+    return DeviceUnavailable(f"cannot open the SpaceMouse: {type(exc).__name__}: {text}")
+
+
+def _deflection(state: Any) -> tuple[float | None, np.ndarray]:
+    """``(timestamp or None, (x, y, z, roll, pitch, yaw))`` of a pyspacemouse state."""
+    if hasattr(state, "x"):
+        values = [getattr(state, name) for name in AXES]
+        return getattr(state, "t", None), np.asarray(values, dtype=float)
+    values = list(state)  # 1.x: (t, x, y, z, roll, pitch, yaw, buttons)
+    return values[0], np.asarray(values[1:7], dtype=float)
+
+
+class SpaceMouseDevice(Device):
+    """A SpaceMouse as a rate device (see the module docstring).
+
+    Args:
+        space: the configuration space.
+        q0: initial configuration.
+        options: the rate mapping (:class:`SpaceMouseOptions`).
+        opener: a callable returning an opened device with non-blocking ``read()`` and
+            ``close()`` (default: ``pyspacemouse.open`` with the options); for tests and
+            custom drivers.
+
+    Raises:
+        DeviceUnavailable: pyspacemouse is not installed (at construction); hidapi missing,
+            no device, permission denied (at ``start``).
+    """
+
+    name = "spacemouse"
+    in_process = False
+
+    def __init__(
+        self,
+        space: ConfigurationSpace,
+        q0: np.ndarray,
+        options: SpaceMouseOptions | None = None,
+        opener: Callable[[], Any] | None = None,
+    ) -> None:
+        super().__init__(space.nq)
+        self.space = space
+        self.options = options if options is not None else SpaceMouseOptions()
+        if opener is None:
+            _import_pyspacemouse()  # fail early, in the process that builds the device
+        self._opener = opener
+        self._integrator = RateIntegrator(
+            space, q0, self.options.stale_after, self.options.world_rotations
+        )
+        self._gain = axis_matrix(space) * (
+            np.asarray(self.options.speeds) * np.asarray(self.options.signs)
+        )
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._device: Any = None
+        self._error: BaseException | None = None
+        self._deflection = np.zeros(len(AXES))
+        self._reports = 0
+        self._seen = 0
+        self._last_t: float | None = None
+
+    # -- opening and the reader thread -----------------------------------------------------
+    def _open(self) -> Any:
+        if self._opener is not None:
+            try:
+                return self._opener()
+            except DeviceError:
+                raise
+            except Exception as exc:
+                raise _open_error(exc) from exc
+        module = _import_pyspacemouse()
+        kwargs: dict[str, Any] = {"device_index": self.options.device_index}
+        if self.options.device is not None:
+            kwargs["device"] = self.options.device
+        if self.options.axis_convention is not None and hasattr(module, "AxisConvention"):
+            kwargs["axis_convention"] = self.options.axis_convention
+        try:
+            return module.open(**kwargs)
+        except Exception as exc:
+            raise _open_error(exc) from exc
+
+    def start(self) -> None:
+        """Open the device and start the reader thread."""
+        if self._thread is not None:
+            return
+        self._device = self._open()
+        if self._device is None:  # pyspacemouse 1.x returns None when nothing is found
+            raise DeviceUnavailable("no SpaceMouse found: plug it in (see /dev/hidraw*)")
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._run, name="spacemouse-reader", daemon=True)
+        self._thread.start()
+        log.info("SpaceMouse opened")
+
+    def _run(self) -> None:
+        last_stamp: float | None = None
+        last_values: np.ndarray | None = None
+        try:
+            while not self._stop.is_set():
+                state = self._device.read()
+                if state is not None:
+                    stamp, values = _deflection(state)
+                    new = stamp != last_stamp if stamp is not None else True
+                    if stamp is None and last_values is not None:
+                        new = not np.array_equal(values, last_values)
+                    if new and np.all(np.isfinite(values)):
+                        with self._lock:
+                            self._deflection = values
+                            self._reports += 1
+                    last_stamp, last_values = stamp, values
+                time.sleep(self.options.poll_period)
+        except Exception as exc:  # the device went away: read() reports it
+            log.warning("SpaceMouse reader stopped: %s", exc)
+            self._error = exc
+
+    # -- Device ----------------------------------------------------------------------------
+    @property
+    def reports(self) -> int:
+        """HID reports received so far."""
+        with self._lock:
+            return self._reports
+
+    def read(self, t: float) -> DeviceSample | None:
+        """The integrated configuration at ``t`` (``None`` if ``t`` is not after the last)."""
+        if self._thread is None:
+            raise DeviceError("SpaceMouseDevice.read before start()")
+        if self._error is not None or not self._thread.is_alive():
+            raise DeviceDisconnected(
+                f"the SpaceMouse stopped answering: {self._error or 'reader thread ended'}"
+            ) from self._error
+        t = float(t)
+        if self._last_t is not None and t <= self._last_t:
+            return None
+        self._last_t = t
+        with self._lock:
+            reports, values = self._reports, self._deflection.copy()
+        if reports != self._seen:
+            self._seen = reports
+            self._integrator.command(self._gain @ deadzone(values, self.options.deadzone), t)
+        return DeviceSample(t, self._integrator.update(t))
+
+    def close(self) -> None:
+        """Stop the reader thread and close the device."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=1.0)
+        self._thread = None
+        if self._device is not None:
+            try:
+                self._device.close()
+            except Exception as exc:  # closing a vanished device
+                log.debug("closing the SpaceMouse: %s", exc)
+            self._device = None
