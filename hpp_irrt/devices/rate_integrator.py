@@ -79,6 +79,15 @@ def axis_matrix(space: ConfigurationSpace) -> np.ndarray:
     return M
 
 
+def deadzone(a: np.ndarray | float, delta: float) -> np.ndarray:
+    """``D(a) = sign(a)·max(|a| − δ, 0)/(1 − δ)`` for deflections ``a`` clipped to [-1, 1].
+
+    Continuous, zero for ``|a| ≤ δ``, ±1 at full deflection.
+    """
+    a = np.clip(np.asarray(a, dtype=float), -1.0, 1.0)
+    return np.sign(a) * np.maximum(np.abs(a) - delta, 0.0) / (1.0 - delta)
+
+
 class RateIntegrator:
     """Integrates velocity commands into a configuration on the space's Lie group.
 

@@ -36,7 +36,7 @@ import numpy as np
 from ..configuration_space import ConfigurationSpace
 from .base import Device, DeviceSample
 from .errors import DeviceDisconnected, DeviceError, DeviceUnavailable
-from .rate_integrator import AXES, RateIntegrator, axis_matrix
+from .rate_integrator import AXES, RateIntegrator, axis_matrix, deadzone
 
 log = logging.getLogger(__name__)
 
@@ -89,12 +89,6 @@ class SpaceMouseOptions:
             raise DeviceError(f"deadzone must be in [0, 1), got {self.deadzone}")
         if not self.poll_period > 0:
             raise DeviceError(f"poll_period must be > 0 s, got {self.poll_period}")
-
-
-def deadzone(a: np.ndarray, delta: float) -> np.ndarray:
-    """``D(a) = sign(a)·max(|a| − δ, 0)/(1 − δ)``, clipped to [-1, 1]."""
-    a = np.clip(np.asarray(a, dtype=float), -1.0, 1.0)
-    return np.sign(a) * np.maximum(np.abs(a) - delta, 0.0) / (1.0 - delta)
 
 
 def _import_pyspacemouse() -> Any:

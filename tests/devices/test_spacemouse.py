@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from hpp_irrt.devices import DeviceDisconnected, DeviceError, DeviceUnavailable
-from hpp_irrt.devices.spacemouse import SpaceMouseDevice, SpaceMouseOptions, deadzone
+from hpp_irrt.devices.rate_integrator import deadzone
+from hpp_irrt.devices.spacemouse import SpaceMouseDevice, SpaceMouseOptions
 
 from .conftest import se3
 

@@ -1,0 +1,104 @@
+// Drives hpp_irrt/devices/joystick.js with a minimal fake DOM and a fake anywidget model;
+// prints what the model received, as JSON (see test_joystick_js.py).
+import { readFileSync } from "node:fs";
+
+class El {
+  constructor(tag) {
+    this.tag = tag;
+    this.children = [];
+    this.listeners = {};
+    this.attrs = {};
+    this.style = {};
+    this.className = "";
+    this.textContent = "";
+    this.tabIndex = -1;
+    this.classList = { toggle() {}, add() {} };
+  }
+  append(...c) { this.children.push(...c); }
+  appendChild(c) { this.children.push(c); }
+  setAttribute(k, v) { this.attrs[k] = v; }
+  addEventListener(t, f) { (this.listeners[t] ||= []).push(f); }
+  removeEventListener(t, f) { this.listeners[t] = (this.listeners[t] || []).filter((g) => g !== f); }
+  dispatch(t, ev = {}) {
+    const e = { defaultPrevented: false, propagationStopped: false, ...ev };
+    e.preventDefault = () => { e.defaultPrevented = true; };
+    e.stopPropagation = () => { e.propagationStopped = true; };
+    for (const f of this.listeners[t] || []) f(e);
+    return e;
+  }
+  getBoundingClientRect() { return { left: 0, top: 0, width: 160, height: 160 }; }
+  setPointerCapture() {}
+  focus() { document.activeElement = this; this.dispatch("focus"); }
+  blur() { document.activeElement = null; this.dispatch("blur"); }
+}
+
+const doc = new El("document");
+doc.activeElement = null;
+doc.visibilityState = "visible";
+doc.createElement = (t) => new El(t);
+globalThis.document = doc;
+let frames = [];
+let now = 0;
+globalThis.requestAnimationFrame = (f) => { frames.push(f); return frames.length; };
+globalThis.cancelAnimationFrame = () => {};
+function tick(ms = 16) { now += ms; const fs = frames; frames = []; fs.forEach((f) => f(now)); }
+
+const model = {
+  data: { held: [], pad: [0, 0], beat: 0, beat_ms: 100, instructions: "help" },
+  sent: [],
+  get(k) { return this.data[k]; },
+  set(k, v) { this.data[k] = v; },
+  save_changes() { this.sent.push(JSON.parse(JSON.stringify(this.data))); },
+  on() {},
+  off() {},
+};
+
+const src = readFileSync(process.argv[2], "utf8");
+const widget = (await import("data:text/javascript," + encodeURIComponent(src))).default;
+const el = new El("div");
+const cleanup = widget.render({ model, el });
+const root = el.children[0];
+const pad = root.children[0];
+const out = { attrs: root.attrs, tabIndex: root.tabIndex };
+
+root.focus();
+const e = root.dispatch("keydown", { code: "KeyW" });
+out.prevented = e.defaultPrevented && e.propagationStopped;
+root.dispatch("keydown", { code: "KeyW", repeat: true });
+root.dispatch("keydown", { code: "KeyD" });
+tick();
+out.afterPress = model.sent.slice();
+for (let i = 0; i < 10; i++) tick();
+out.beatAfter176ms = model.data.beat;
+out.sendsWhileHeld = model.sent.length;
+root.dispatch("keyup", { code: "KeyW" });
+root.dispatch("keyup", { code: "KeyD" });
+tick();
+out.afterRelease = model.data.held;
+const sendsAtRelease = model.sent.length;
+for (let i = 0; i < 20; i++) tick();
+out.sendsWhenIdle = model.sent.length - sendsAtRelease;
+out.framesWhenIdle = frames.length;
+pad.dispatch("pointerdown", { pointerId: 1, clientX: 120, clientY: 40 });
+tick();
+out.padDown = model.data.pad;
+pad.dispatch("pointermove", { pointerId: 1, clientX: 400, clientY: 80 });
+pad.dispatch("pointermove", { pointerId: 1, clientX: 500, clientY: 80 });
+const before = model.sent.length;
+tick();
+out.padFar = model.data.pad;
+out.sendsForTwoMoves = model.sent.length - before;
+pad.dispatch("pointerup", { pointerId: 1 });
+tick();
+out.padUp = model.data.pad;
+root.dispatch("keydown", { code: "KeyQ" });
+tick();
+root.blur();
+tick();
+out.heldAfterBlur = model.data.held;
+root.focus();
+root.dispatch("keydown", { code: "KeyE" });
+tick();
+cleanup();
+out.heldAfterCleanup = model.data.held;
+console.log(JSON.stringify(out));
