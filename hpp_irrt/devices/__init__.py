@@ -1,13 +1,161 @@
-"""Interaction devices (work in progress)."""
+"""Interaction devices: timestamped configurations in, pseudo-forces out (SPEC §3).
+
+================  =========================  ===========================================
+kind              class                      what
+================  =========================  ===========================================
+``simulated``     :class:`SimulatedUser`     guide path, minimum jerk, tremor, straying,
+                                             compliance to ``Fa``; seeded
+``keyboard``      :class:`NotebookDevice`    keys and on-screen pad in Jupyter (anywidget)
+``gamepad``       :class:`GamepadDevice`     ``ipywidgets.Controller``
+``spacemouse``    :class:`SpaceMouseDevice`  3Dconnexion SpaceMouse (pyspacemouse)
+``replay``        :class:`ReplayDevice`      a recorded log (``.npz``: ``t``, ``q``)
+``haptic``        :class:`HapticDevice`      arms with force output; without an SDK,
+                                             :class:`VirtualHapticDevice`
+================  =========================  ===========================================
+
+Rate devices (keyboard, gamepad, SpaceMouse) integrate velocities with a
+:class:`RateIntegrator`. Importing this package needs none of the optional dependencies
+(anywidget, ipywidgets, pyspacemouse); they are imported when such a device is created.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from .base import Device, DeviceHistory, DeviceSample
 from .errors import DeviceDisconnected, DeviceError, DeviceUnavailable
+from .haptic_device import HapticDevice, HapticOptions, VirtualHapticDevice
+from .notebook import GamepadDevice, GamepadOptions, NotebookDevice, NotebookOptions
+from .rate_integrator import AXES, RateIntegrator, axis_matrix, deadzone
+from .replay_device import ReplayDevice
+from .simulated_user import DEXTERITIES, Dexterity, SimulatedUser
+from .spacemouse import SpaceMouseDevice, SpaceMouseOptions
+
+if TYPE_CHECKING:
+    from ..configuration_space import ConfigurationSpace
+    from ..problem import Problem
+
+log = logging.getLogger(__name__)
+
+#: Device kinds accepted by :func:`make_device`.
+DEVICE_KINDS = ("simulated", "keyboard", "gamepad", "spacemouse", "replay", "haptic")
+
+
+def __getattr__(name: str) -> Any:
+    if name == "JoystickWidget":  # needs anywidget: built on first use
+        from . import notebook
+
+        return notebook.JoystickWidget
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def check_device(device: Device, space: ConfigurationSpace) -> None:
+    """Raise :class:`DeviceError` if ``device`` produces configurations of another size."""
+    if device.nq != space.nq:
+        raise DeviceError(
+            f"device {device.name!r} produces configurations of {device.nq} values, but the "
+            f"configuration space has nq = {space.nq}"
+        )
+
+
+def _guide(problem: Problem) -> np.ndarray:
+    if problem.guide is not None:
+        return problem.guide
+    if problem.q_goal is None:
+        raise DeviceError(
+            f"{problem.name}: a simulated user needs a guide path ([guide] in the problem file, "
+            "or guide=...) or a goal"
+        )
+    log.info("%s has no guide path: the simulated user goes straight to the goal", problem.name)
+    return np.array([problem.q_start, problem.q_goal])
+
+
+def make_device(
+    kind: str,
+    problem: Problem,
+    dexterity: str | Dexterity = "medium",
+    seed: int = 0,
+    **options: Any,
+) -> Device:
+    """A device of ``kind`` for ``problem``.
+
+    Args:
+        kind: one of :data:`DEVICE_KINDS`.
+        problem: gives the configuration space, the start (initial pose of rate devices) and
+            the guide path (of simulated users; start → goal if it has none).
+        dexterity, seed: of the simulated user (``simulated``, and the hand holding the
+            virtual arm of ``haptic``).
+        options: passed to the device's constructor. Besides those: ``guide=`` (simulated,
+            haptic), ``q0=`` (rate devices, default the start), ``file=`` or ``t=``/``q=``
+            (replay, required), ``trajectory=`` (haptic: the hand, ``t ↦ q``; default a
+            simulated user on the guide).
+
+    Raises:
+        DeviceError: unknown kind (listing the known ones) or bad options;
+            DeviceUnavailable: a library or the hardware is missing.
+    """
+    space = problem.space
+    try:
+        if kind == "simulated":
+            guide = options.pop("guide", None)
+            guide = _guide(problem) if guide is None else guide
+            return SimulatedUser(space, guide, dexterity, seed, **options)
+        if kind in ("keyboard", "gamepad", "spacemouse"):
+            q0 = options.pop("q0", problem.q_start)
+            cls = {"keyboard": NotebookDevice, "gamepad": GamepadDevice}.get(kind, SpaceMouseDevice)
+            return cls(space, q0, **options)
+        if kind == "replay":
+            file = options.pop("file", None)
+            if file is not None:
+                device = ReplayDevice.from_npz(file, space)
+            elif "t" in options and "q" in options:
+                device = ReplayDevice.from_arrays(options.pop("t"), options.pop("q"), space)
+            else:
+                raise DeviceError("a replay device needs file=... (an .npz log) or t=... and q=...")
+            if options:
+                raise TypeError(f"unexpected options {sorted(options)}")
+            return device
+        if kind == "haptic":
+            trajectory = options.pop("trajectory", None)
+            if trajectory is None:
+                guide = options.pop("guide", None)
+                guide = _guide(problem) if guide is None else guide
+                hand = SimulatedUser(space, guide, dexterity, seed, compliance=0.0)
+                trajectory = hand.configuration_at
+            return VirtualHapticDevice(space, trajectory, **options)
+    except TypeError as exc:  # an option the device does not take
+        raise DeviceError(f"{kind} device: {exc}") from exc
+    raise DeviceError(f"unknown device kind {kind!r}; known kinds: {', '.join(DEVICE_KINDS)}")
+
 
 __all__ = [
+    "AXES",
+    "DEVICE_KINDS",
+    "DEXTERITIES",
     "Device",
     "DeviceDisconnected",
     "DeviceError",
     "DeviceHistory",
     "DeviceSample",
     "DeviceUnavailable",
+    "Dexterity",
+    "GamepadDevice",
+    "GamepadOptions",
+    "HapticDevice",
+    "HapticOptions",
+    "NotebookDevice",
+    "NotebookOptions",
+    "RateIntegrator",
+    "ReplayDevice",
+    "SimulatedUser",
+    "SpaceMouseDevice",
+    "SpaceMouseOptions",
+    "VirtualHapticDevice",
+    "axis_matrix",
+    "check_device",
+    "deadzone",
+    "make_device",
 ]
