@@ -184,6 +184,10 @@ class HapticDevice(Device):
         return f
 
     # -- Device ----------------------------------------------------------------------------
+    def start(self) -> None:
+        """Start a run (subclasses open the arm, then call ``super().start()``)."""
+        self._last_stamp = None
+
     def read(self, t: float) -> DeviceSample | None:
         """The configuration of the latest handle pose; ``None`` if its timestamp is old."""
         self.now = float(t)

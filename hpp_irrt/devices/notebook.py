@@ -222,6 +222,7 @@ class NotebookDevice(Device):
         self._integrator = RateIntegrator(
             space, q0, self.options.stale_after, self.options.world_rotations
         )
+        self.q0 = self._integrator.q
         self._gain = axis_matrix(space) * np.asarray(self.options.speeds)
         self._bindings: dict[str, list[tuple[int, float]]] = {}
         for code, axis, sign in self.options.bindings:
@@ -287,6 +288,12 @@ class NotebookDevice(Device):
         return self._gain @ self.axes_command(held, pad)
 
     # -- Device ----------------------------------------------------------------------------
+    def start(self) -> None:
+        """Start a run: back at ``q0``, clock restarted (loop times begin again at 0)."""
+        self._integrator.reset(self.q0)
+        self._last_t = None
+        self._seen = -1  # command the widget's current state at the first read
+
     def read(self, t: float) -> DeviceSample | None:
         """The integrated configuration at ``t`` (``None`` if ``t`` is not after the last)."""
         t = float(t)
@@ -390,6 +397,7 @@ class GamepadDevice(Device):
         self._integrator = RateIntegrator(
             space, q0, self.options.stale_after, self.options.world_rotations
         )
+        self.q0 = self._integrator.q
         self._gain = axis_matrix(space) * np.asarray(self.options.speeds)
         self._lock = threading.Lock()
         self._state: tuple[tuple[float, ...], tuple[float, ...], bool] = ((), (), False)
@@ -454,6 +462,12 @@ class GamepadDevice(Device):
         return np.clip(u, -1.0, 1.0)
 
     # -- Device ----------------------------------------------------------------------------
+    def start(self) -> None:
+        """Start a run: back at ``q0``, clock restarted (loop times begin again at 0)."""
+        self._integrator.reset(self.q0)
+        self._last_t = None
+        self._seen = -1  # command the gamepad's current state at the first read
+
     def read(self, t: float) -> DeviceSample | None:
         """The integrated configuration at ``t`` (``None`` if ``t`` is not after the last)."""
         t = float(t)

@@ -213,11 +213,12 @@ class SimulatedUser(Device):
             rng, weights, self.dexterity.stray, STRAY_BAND, STRAY_COMPONENTS, True
         )
         # compliance: forces as (device time from which they apply, force, offset then)
-        self._force_t: list[float] = [0.0]
-        self._force_f: list[np.ndarray] = [np.zeros(space.nv)]
-        self._force_c: list[np.ndarray] = [np.zeros(space.nv)]
+        self._force_t: list[float] = []
+        self._force_f: list[np.ndarray] = []
+        self._force_c: list[np.ndarray] = []
         self._last_read: float | None = None
         self.forces_received = 0
+        self.start()
         log.debug(
             "simulated %s user: %d waypoints, %.2f s, compliance %.2f/s",
             self.dexterity.name,
@@ -321,6 +322,14 @@ class SimulatedUser(Device):
         return q
 
     # -- Device ----------------------------------------------------------------------------
+    def start(self) -> None:
+        """Start a run: forget the forces received and the last read (same user again)."""
+        self._force_t = [0.0]
+        self._force_f = [np.zeros(self.space.nv)]
+        self._force_c = [np.zeros(self.space.nv)]
+        self._last_read = None
+        self.forces_received = 0
+
     def read(self, t: float) -> DeviceSample | None:
         """The user's configuration at ``t``; ``None`` if ``t`` is not after the last read."""
         t = float(t)

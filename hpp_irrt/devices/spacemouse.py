@@ -166,6 +166,7 @@ class SpaceMouseDevice(Device):
         self._integrator = RateIntegrator(
             space, q0, self.options.stale_after, self.options.world_rotations
         )
+        self.q0 = self._integrator.q
         self._gain = axis_matrix(space) * (
             np.asarray(self.options.speeds) * np.asarray(self.options.signs)
         )
@@ -178,6 +179,20 @@ class SpaceMouseDevice(Device):
         self._reports = 0
         self._seen = 0
         self._last_t: float | None = None
+
+    # -- pickling (the device is built in the main process, started in the device process) -
+    def __getstate__(self) -> dict[str, Any]:
+        if self._thread is not None:
+            raise DeviceError("a started SpaceMouseDevice cannot be sent to another process")
+        state = self.__dict__.copy()
+        for key in ("_lock", "_stop"):
+            del state[key]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
 
     # -- opening and the reader thread -----------------------------------------------------
     def _open(self) -> Any:
@@ -200,9 +215,13 @@ class SpaceMouseDevice(Device):
             raise _open_error(exc) from exc
 
     def start(self) -> None:
-        """Open the device and start the reader thread."""
+        """Open the device, start the reader thread; back at ``q0``, clock restarted."""
         if self._thread is not None:
             return
+        self._integrator.reset(self.q0)
+        self._last_t = None
+        self._seen = -1
+        self._error = None
         self._device = self._open()
         if self._device is None:  # pyspacemouse 1.x returns None when nothing is found
             raise DeviceUnavailable("no SpaceMouse found: plug it in (see /dev/hidraw*)")

@@ -234,3 +234,14 @@ def test_ipywidgets_controller_from_another_thread(ff):
     with pytest.raises(DeviceDisconnected):
         device.read(3.0)
     device.close()
+
+
+def test_start_begins_a_new_run_at_q0(ff):
+    widget = plain_widget()
+    device = NotebookDevice(ff, se3([0, 0, 0]), widget, NotebookOptions(stale_after=None))
+    widget.held = ["KeyD"]
+    device.read(0.0)
+    assert device.read(1.0).q[0] == pytest.approx(0.2)
+    device.start()  # a second session: its loop time starts at 0 again
+    assert device.read(0.0).q[0] == 0.0
+    assert device.read(0.5).q[0] == pytest.approx(0.1)  # the key still held is commanded

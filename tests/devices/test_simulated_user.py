@@ -226,3 +226,40 @@ def test_orientation_interpolation_uses_the_geodesic(ff):
     t = user.duration / 2
     R = pin.Quaternion(user.configuration_at(t)[3:]).toRotationMatrix()
     np.testing.assert_allclose(R, pin.rpy.rpyToMatrix(0, 0, 1.0), atol=1e-9)
+
+
+def test_pickles_for_the_device_process(ff, guide):
+    import pickle
+
+    user = SimulatedUser(ff, guide, "novice", seed=4)
+    copy = pickle.loads(pickle.dumps(user))
+    for t in (0.0, 3.3, 7.7):
+        np.testing.assert_array_equal(copy.configuration_at(t), user.configuration_at(t))
+
+
+def test_novice_cuts_through_obstacles_more_than_expert():
+    from hpp_irrt import load_problem
+
+    problem = load_problem("silencer")
+
+    def collision_fraction(dexterity):
+        fractions = []
+        for seed in range(3):
+            user = SimulatedUser(problem.space, problem.guide, dexterity, seed=seed)
+            ts = np.linspace(0, user.duration, 200)
+            Q = np.array([user.configuration_at(t) for t in ts])
+            fractions.append(problem.checker.collisions(Q).mean())
+        return float(np.mean(fractions))
+
+    assert not problem.checker.collisions(problem.guide).any()
+    assert collision_fraction("novice") > 2 * collision_fraction("expert")
+
+
+def test_start_begins_a_new_run(ff, guide):
+    user = SimulatedUser(ff, guide, QUIET, compliance=1.0)
+    user.read(5.0)
+    user.send_force(np.array([0.1, 0, 0, 0, 0, 0]))
+    drifted = user.read(6.0).q
+    user.start()
+    assert user.read(0.0) is not None  # times restart at 0
+    assert ff.distance(user.read(6.0).q, drifted) == pytest.approx(0.1)  # forces forgotten

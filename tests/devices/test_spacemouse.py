@@ -174,3 +174,22 @@ def test_bad_options():
         SpaceMouseOptions(deadzone=1.0)
     with pytest.raises(DeviceError, match="one value per axis"):
         SpaceMouseOptions(speeds=(1.0, 1.0))
+
+
+class PicklableOpener:
+    def __call__(self):
+        return FakeMouse()
+
+
+def test_pickles_before_start_for_the_device_process(ff):
+    import pickle
+
+    device = SpaceMouseDevice(ff, se3([0.1, 0, 0]), opener=PicklableOpener())
+    copy = pickle.loads(pickle.dumps(device))
+    copy.start()
+    try:
+        np.testing.assert_allclose(copy.read(0.0).q, se3([0.1, 0, 0]))
+        with pytest.raises(DeviceError, match="started"):
+            pickle.dumps(copy)
+    finally:
+        copy.close()
