@@ -23,13 +23,16 @@ The scene (every obstacle a box or a cylinder, one fixed link each):
 Why it is a narrow passage. The slot (``SLOT_WIDTH`` along x) is narrower than the
 canister is wide (0.30 m) but wider than it is high (0.14 m), and shorter
 (``SLOT_LENGTH`` along y) than the silencer is long (1.17 m). The silencer must therefore
-(1) roll about 90 degrees about its own long axis, the canister on its edge, in the few
-centimetres left between the floor pan and the workshop floor; (2) shift sideways and
-thread one pipe up through the slot, tilting its long axis by 20-30 degrees (a flat
+(1) roll by 75-100 degrees about its own long axis, the canister on its edge, in the
+2 cm left between the heat shields and the workshop floor; (2) shift sideways and
+thread one pipe up through the slot, tilting its long axis by 15-25 degrees (a flat
 silencer would not clear the slot's ends, a steeper one would hit the workshop floor);
-(3) slide up along its own axis, the canister crossing the slot with a few centimetres
-on each side and the bent tailpipe tip slipping past the slot's edge; (4) rise clear of
-the car. The clearances that decide how narrow this is are the parameters below.
+(3) slide up along its own axis, tilting to 40-60 degrees, the canister crossing the slot
+and the bent tailpipe tip slipping past the slot's edge; (4) rise clear of the car.
+The clearances that decide how narrow this is are the parameters below: with
+SLOT_WIDTH = 0.28, hpp-irrt's RRT-Connect needs ~50 s; with 0.26 or 0.24 it did not
+solve it in 120 s. After a change, re-check the [reference] path of
+scenes/problems/silencer.toml.
 """
 
 from __future__ import annotations
@@ -49,7 +52,7 @@ SILENCER_BOTTOM = -0.130  # lowest point (tailpipe tip)
 
 TOP_GAP = 0.036  # silencer top -> underside of the floor pan
 GROUND_GAP = 0.100  # silencer bottom -> workshop floor
-SLOT_WIDTH = 0.24  # slot in the floor pan, along x (canister: 0.30 wide, 0.14 high)
+SLOT_WIDTH = 0.28  # slot in the floor pan, along x (canister: 0.30 wide, 0.14 high)
 SLOT_LENGTH = 0.80  # slot in the floor pan, along y (silencer: 1.17 long)
 SLOT_X = 0.0  # slot centre
 SLOT_Y = 0.0
