@@ -92,9 +92,7 @@ class UrdfBuilder:
         self._links.add(name)
         return ET.SubElement(self._robot, "link", name=name)
 
-    def _fixed_link(
-        self, name: str, xyz: Vector3, rpy: Vector3, parent: str | None
-    ) -> ET.Element:
+    def _fixed_link(self, name: str, xyz: Vector3, rpy: Vector3, parent: str | None) -> ET.Element:
         parent = parent or self.root_link
         if parent not in self._links:
             raise ValueError(f"link {name!r}: parent link {parent!r} does not exist")
@@ -168,8 +166,9 @@ class UrdfBuilder:
         """An axis-aligned box link spanning ``lower`` to ``upper`` (corner coordinates)."""
         size = [hi - lo for lo, hi in zip(lower, upper, strict=True)]
         centre = [(lo + hi) / 2.0 for lo, hi in zip(lower, upper, strict=True)]
-        self.box(name, size, centre, material=material, parent=parent, visual=visual,
-                 collision=collision)
+        self.box(
+            name, size, centre, material=material, parent=parent, visual=visual, collision=collision
+        )
 
     def cylinder(
         self,
@@ -185,8 +184,9 @@ class UrdfBuilder:
     ) -> None:
         """A cylinder link (axis = the link's z axis, rotated by ``rpy``) centred at ``xyz``."""
         if not (radius > 0.0 and length > 0.0 and math.isfinite(radius + length)):
-            raise ValueError(f"cylinder {name!r}: radius and length must be > 0, got "
-                             f"{radius!r}, {length!r}")
+            raise ValueError(
+                f"cylinder {name!r}: radius and length must be > 0, got {radius!r}, {length!r}"
+            )
         link = self._fixed_link(name, xyz, rpy, parent)
         attributes = {"radius": _fmt(radius), "length": _fmt(length)}
         self._visual_collision(link, "cylinder", attributes, material, visual, collision)
@@ -205,8 +205,9 @@ class UrdfBuilder:
         if not (radius > 0.0 and math.isfinite(radius)):
             raise ValueError(f"sphere {name!r}: radius must be > 0, got {radius!r}")
         link = self._fixed_link(name, xyz, (0.0, 0.0, 0.0), parent)
-        self._visual_collision(link, "sphere", {"radius": _fmt(radius)}, material, visual,
-                               collision)
+        self._visual_collision(
+            link, "sphere", {"radius": _fmt(radius)}, material, visual, collision
+        )
 
     def mesh_visual(
         self,

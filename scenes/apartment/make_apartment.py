@@ -105,8 +105,9 @@ COLOURS = {
 # -----------------------------------------------------------------------------------------
 
 
-def _wall_along_y(b: UrdfBuilder, name: str, x: float, y0: float, y1: float,
-                  thickness: float, doors: list[float]) -> None:
+def _wall_along_y(
+    b: UrdfBuilder, name: str, x: float, y0: float, y1: float, thickness: float, doors: list[float]
+) -> None:
     """Wall centred on x, from y0 to y1, with door gaps centred at ``doors``."""
     edges = [y0]
     for centre in sorted(doors):
@@ -115,12 +116,17 @@ def _wall_along_y(b: UrdfBuilder, name: str, x: float, y0: float, y1: float,
     for k in range(0, len(edges), 2):
         a, c = edges[k], edges[k + 1]
         if c - a > 1e-6:
-            b.box_between(f"{name}_{k // 2}", (x - thickness / 2.0, a, 0.0),
-                          (x + thickness / 2.0, c, WALL_HEIGHT), material="wall")
+            b.box_between(
+                f"{name}_{k // 2}",
+                (x - thickness / 2.0, a, 0.0),
+                (x + thickness / 2.0, c, WALL_HEIGHT),
+                material="wall",
+            )
 
 
-def _wall_along_x(b: UrdfBuilder, name: str, y: float, x0: float, x1: float,
-                  thickness: float, doors: list[float]) -> None:
+def _wall_along_x(
+    b: UrdfBuilder, name: str, y: float, x0: float, x1: float, thickness: float, doors: list[float]
+) -> None:
     """Wall centred on y, from x0 to x1, with door gaps centred at ``doors``."""
     edges = [x0]
     for centre in sorted(doors):
@@ -129,33 +135,57 @@ def _wall_along_x(b: UrdfBuilder, name: str, y: float, x0: float, x1: float,
     for k in range(0, len(edges), 2):
         a, c = edges[k], edges[k + 1]
         if c - a > 1e-6:
-            b.box_between(f"{name}_{k // 2}", (a, y - thickness / 2.0, 0.0),
-                          (c, y + thickness / 2.0, WALL_HEIGHT), material="wall")
+            b.box_between(
+                f"{name}_{k // 2}",
+                (a, y - thickness / 2.0, 0.0),
+                (c, y + thickness / 2.0, WALL_HEIGHT),
+                material="wall",
+            )
 
 
-def _furniture(b: UrdfBuilder, name: str, kind: str, lo: tuple[float, float],
-               hi: tuple[float, float], height: float) -> None:
+def _furniture(
+    b: UrdfBuilder,
+    name: str,
+    kind: str,
+    lo: tuple[float, float],
+    hi: tuple[float, float],
+    height: float,
+) -> None:
     (x0, y0), (x1, y1) = lo, hi
     if kind == "table":
         # Collision: the bounding box. Visual: a top and four legs.
         b.box_between(name, (x0, y0, 0.0), (x1, y1, height), material=kind, visual=False)
         top = 0.04
-        b.box_between(f"{name}_top", (x0, y0, height - top), (x1, y1, height),
-                      material=kind, collision=False)
+        b.box_between(
+            f"{name}_top", (x0, y0, height - top), (x1, y1, height), material=kind, collision=False
+        )
         leg = 0.05
-        for i, (lx, ly) in enumerate(((x0, y0), (x1 - leg, y0), (x0, y1 - leg),
-                                      (x1 - leg, y1 - leg))):
-            b.box_between(f"{name}_leg_{i}", (lx, ly, 0.0), (lx + leg, ly + leg, height - top),
-                          material=kind, collision=False)
+        for i, (lx, ly) in enumerate(
+            ((x0, y0), (x1 - leg, y0), (x0, y1 - leg), (x1 - leg, y1 - leg))
+        ):
+            b.box_between(
+                f"{name}_leg_{i}",
+                (lx, ly, 0.0),
+                (lx + leg, ly + leg, height - top),
+                material=kind,
+                collision=False,
+            )
     elif kind == "chair":
         seat = 0.46
         b.box_between(name, (x0, y0, 0.0), (x1, y1, height), material=kind, visual=False)
-        b.box_between(f"{name}_seat", (x0, y0, seat - 0.05), (x1, y1, seat),
-                      material=kind, collision=False)
-        b.box_between(f"{name}_base", (x0 + 0.05, y0 + 0.05, 0.0),
-                      (x1 - 0.05, y1 - 0.05, seat - 0.05), material=kind, collision=False)
-        b.box_between(f"{name}_back", (x0, y0, seat), (x0 + 0.05, y1, height),
-                      material=kind, collision=False)
+        b.box_between(
+            f"{name}_seat", (x0, y0, seat - 0.05), (x1, y1, seat), material=kind, collision=False
+        )
+        b.box_between(
+            f"{name}_base",
+            (x0 + 0.05, y0 + 0.05, 0.0),
+            (x1 - 0.05, y1 - 0.05, seat - 0.05),
+            material=kind,
+            collision=False,
+        )
+        b.box_between(
+            f"{name}_back", (x0, y0, seat), (x0 + 0.05, y1, height), material=kind, collision=False
+        )
     else:
         b.box_between(name, (x0, y0, 0.0), (x1, y1, height), material=kind)
 
@@ -175,18 +205,26 @@ def build() -> str:
         b.material(name, rgba)
 
     # The floor: drawn, not checked (the character stands on it).
-    b.box_between("floor", (-OUTER_WALL, -OUTER_WALL, -0.02),
-                  (LENGTH + OUTER_WALL, WIDTH + OUTER_WALL, 0.0), material="floor",
-                  collision=False)
+    b.box_between(
+        "floor",
+        (-OUTER_WALL, -OUTER_WALL, -0.02),
+        (LENGTH + OUTER_WALL, WIDTH + OUTER_WALL, 0.0),
+        material="floor",
+        collision=False,
+    )
 
     # Outer walls, outside the LENGTH x WIDTH rectangle.
     t = OUTER_WALL
-    b.box_between("outer_wall_south", (-t, -t, 0.0), (LENGTH + t, 0.0, WALL_HEIGHT), material="wall")
-    b.box_between("outer_wall_north", (-t, WIDTH, 0.0), (LENGTH + t, WIDTH + t, WALL_HEIGHT),
-                  material="wall")
+    b.box_between(
+        "outer_wall_south", (-t, -t, 0.0), (LENGTH + t, 0.0, WALL_HEIGHT), material="wall"
+    )
+    b.box_between(
+        "outer_wall_north", (-t, WIDTH, 0.0), (LENGTH + t, WIDTH + t, WALL_HEIGHT), material="wall"
+    )
     b.box_between("outer_wall_west", (-t, 0.0, 0.0), (0.0, WIDTH, WALL_HEIGHT), material="wall")
-    b.box_between("outer_wall_east", (LENGTH, 0.0, 0.0), (LENGTH + t, WIDTH, WALL_HEIGHT),
-                  material="wall")
+    b.box_between(
+        "outer_wall_east", (LENGTH, 0.0, 0.0), (LENGTH + t, WIDTH, WALL_HEIGHT), material="wall"
+    )
 
     # Interior walls with their doors.
     for i, x in enumerate(WALL_X):

@@ -109,8 +109,9 @@ def build() -> str:
         b.material(name, rgba)
 
     # Workshop floor.
-    b.box_between("ground", (-1.6, -1.3, GROUND_TOP - 0.04), (1.6, 1.3, GROUND_TOP),
-                  material="ground")
+    b.box_between(
+        "ground", (-1.6, -1.3, GROUND_TOP - 0.04), (1.6, 1.3, GROUND_TOP), material="ground"
+    )
 
     # Floor pan with the slot: four plates around it.
     z0, z1 = FLOOR_PAN_BOTTOM, FLOOR_PAN_BOTTOM + FLOOR_PAN_THICKNESS
@@ -124,16 +125,19 @@ def build() -> str:
     b.box_between("floor_pan_right", (sx0, -w, z0), (sx1, sy0, z1), material="floor_pan")
     # A rim around the slot (the cut edge of the spare-wheel well), above the floor.
     rim = 0.03
-    b.box_between("slot_rim_front", (sx1, sy0 - rim, z1), (sx1 + rim, sy1 + rim, z1 + 0.03),
-                  material="body")
-    b.box_between("slot_rim_rear", (sx0 - rim, sy0 - rim, z1), (sx0, sy1 + rim, z1 + 0.03),
-                  material="body")
+    b.box_between(
+        "slot_rim_front", (sx1, sy0 - rim, z1), (sx1 + rim, sy1 + rim, z1 + 0.03), material="body"
+    )
+    b.box_between(
+        "slot_rim_rear", (sx0 - rim, sy0 - rim, z1), (sx0, sy1 + rim, z1 + 0.03), material="body"
+    )
 
     # Heat shields under the floor pan, above the pipes (outside the slot).
     shield_bottom = SILENCER_TOP + HEAT_SHIELD_GAP
     for side, (y0, y1) in (("left", (sy1 + 0.01, 0.62)), ("right", (-0.62, sy0 - 0.01))):
-        b.box_between(f"heat_shield_{side}", (-0.22, y0, shield_bottom), (0.20, y1, z0),
-                      material="shield")
+        b.box_between(
+            f"heat_shield_{side}", (-0.22, y0, shield_bottom), (0.20, y1, z0), material="shield"
+        )
 
     # Sills (rocker panels) along both sides of the body.
     for side, sign in (("left", 1.0), ("right", -1.0)):
@@ -143,43 +147,77 @@ def build() -> str:
     # Chassis rails (longitudinal), under the floor pan.
     for side, sign in (("left", 1.0), ("right", -1.0)):
         ya, yb = sorted((sign * RAIL_Y[0], sign * RAIL_Y[1]))
-        b.box_between(f"rail_{side}", (fx0 + 0.05, ya, z0 - 0.10), (fx1 - 0.05, yb, z0),
-                      material="chassis")
+        b.box_between(
+            f"rail_{side}", (fx0 + 0.05, ya, z0 - 0.10), (fx1 - 0.05, yb, z0), material="chassis"
+        )
 
     # Rear cross member, behind the silencer, hanging from the floor pan.
     cm_front = SILENCER_BACK - CROSS_MEMBER_GAP
-    b.box_between("rear_cross_member", (cm_front - 0.12, -RAIL_Y[1], -0.03),
-                  (cm_front, RAIL_Y[1], z0), material="chassis")
+    b.box_between(
+        "rear_cross_member",
+        (cm_front - 0.12, -RAIL_Y[1], -0.03),
+        (cm_front, RAIL_Y[1], z0),
+        material="chassis",
+    )
 
     # Rear axle: twist beam (transverse box) + torsion tube (cylinder under it), trailing
     # arms to the body, wheels.
     beam_back = SILENCER_FRONT + AXLE_GAP
     beam_front = beam_back + 0.12
-    b.box_between("axle_twist_beam", (beam_back, -0.70, -0.04), (beam_front, 0.70, 0.05),
-                  material="axle")
-    b.cylinder("axle_torsion_tube", radius=0.035, length=1.40,
-               xyz=((beam_back + beam_front) / 2.0, 0.0, -0.06), rpy=(1.5707963267948966, 0, 0),
-               material="axle")
+    b.box_between(
+        "axle_twist_beam", (beam_back, -0.70, -0.04), (beam_front, 0.70, 0.05), material="axle"
+    )
+    b.cylinder(
+        "axle_torsion_tube",
+        radius=0.035,
+        length=1.40,
+        xyz=((beam_back + beam_front) / 2.0, 0.0, -0.06),
+        rpy=(1.5707963267948966, 0, 0),
+        material="axle",
+    )
     for side, sign in (("left", 1.0), ("right", -1.0)):
-        b.box_between(f"trailing_arm_{side}",
-                      (beam_back, min(sign * 0.66, sign * 0.74), -0.04),
-                      (0.95, max(sign * 0.66, sign * 0.74), 0.06), material="axle")
+        b.box_between(
+            f"trailing_arm_{side}",
+            (beam_back, min(sign * 0.66, sign * 0.74), -0.04),
+            (0.95, max(sign * 0.66, sign * 0.74), 0.06),
+            material="axle",
+        )
         wheel_z = GROUND_TOP + WHEEL_RADIUS
-        b.cylinder(f"wheel_{side}", radius=WHEEL_RADIUS, length=WHEEL_WIDTH,
-                   xyz=(WHEEL_X, sign * (WHEEL_INNER_Y + WHEEL_WIDTH / 2.0), wheel_z),
-                   rpy=(1.5707963267948966, 0, 0), material="rubber")
-        b.cylinder(f"brake_drum_{side}", radius=0.12, length=0.06,
-                   xyz=(WHEEL_X, sign * (WHEEL_INNER_Y - 0.03), wheel_z),
-                   rpy=(1.5707963267948966, 0, 0), material="axle")
+        b.cylinder(
+            f"wheel_{side}",
+            radius=WHEEL_RADIUS,
+            length=WHEEL_WIDTH,
+            xyz=(WHEEL_X, sign * (WHEEL_INNER_Y + WHEEL_WIDTH / 2.0), wheel_z),
+            rpy=(1.5707963267948966, 0, 0),
+            material="rubber",
+        )
+        b.cylinder(
+            f"brake_drum_{side}",
+            radius=0.12,
+            length=0.06,
+            xyz=(WHEEL_X, sign * (WHEEL_INNER_Y - 0.03), wheel_z),
+            rpy=(1.5707963267948966, 0, 0),
+            material="axle",
+        )
         # Coil spring / damper on the trailing arm, up to the body.
-        b.cylinder(f"spring_{side}", radius=0.06, length=z0 - 0.06,
-                   xyz=(beam_front + 0.10, sign * 0.58, (0.06 + z0) / 2.0), material="chassis")
+        b.cylinder(
+            f"spring_{side}",
+            radius=0.06,
+            length=z0 - 0.06,
+            xyz=(beam_front + 0.10, sign * 0.58, (0.06 + z0) / 2.0),
+            material="chassis",
+        )
 
     # Fuel tank and exhaust tunnel ahead of the axle.
-    b.box_between("fuel_tank", (beam_front + 0.25, -0.30, -0.06), (fx1 - 0.05, 0.55, z0),
-                  material="tank")
-    b.box_between("exhaust_tunnel_heat_shield", (beam_front + 0.25, -0.52, 0.02),
-                  (fx1 - 0.05, -0.34, z0), material="shield")
+    b.box_between(
+        "fuel_tank", (beam_front + 0.25, -0.30, -0.06), (fx1 - 0.05, 0.55, z0), material="tank"
+    )
+    b.box_between(
+        "exhaust_tunnel_heat_shield",
+        (beam_front + 0.25, -0.52, 0.02),
+        (fx1 - 0.05, -0.34, z0),
+        material="shield",
+    )
 
     # Rear bumper (beam + skin) and the spare-wheel well's rear wall.
     b.box_between("rear_bumper", (fx0 - 0.12, -0.85, 0.02), (fx0, 0.85, 0.40), material="bumper")
