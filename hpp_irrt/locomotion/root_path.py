@@ -12,8 +12,11 @@ All SE(2) arithmetic goes through Pinocchio's planar Lie group (``pin.integrate`
 path ``(x, y, θ)``.
 
 Checks (:class:`RootPathError`): fewer than two waypoints, NaN/inf, ``(cos, sin)`` pairs off
-the unit circle, a jump (consecutive waypoints farther apart than ``max_step`` metres or
-``max_turn`` radians), zero total length.
+the unit circle, a jump, zero total length. A planner's path may legitimately have long
+straight segments (after shortcutting), so a *jump* is a step that stands out: longer
+(in ``ds = sqrt(dx² + dy² + (r·dθ)²)``) than ``jump_ratio`` times the median step of the
+path and than ``min_jump`` metres, or longer than ``max_step`` metres, or a rotation of
+``max_turn`` (π) or more between two waypoints (its direction is ambiguous).
 """
 
 from __future__ import annotations
@@ -65,9 +68,9 @@ def integrate_twist(start: np.ndarray, twist: np.ndarray, times: np.ndarray) -> 
 class RootPathOptions:
     """Checks and resampling of root paths.
 
-    * ``max_step`` (m), ``max_turn`` (rad): largest distance between consecutive waypoints
-      before the path counts as having a jump (a planner's path has local paths of at most
-      a few metres; a larger gap is a teleport).
+    * ``jump_ratio``, ``min_jump`` (m), ``max_step`` (m), ``max_turn`` (rad): a step between
+      consecutive waypoints is a jump when it is longer than ``jump_ratio`` × the median step
+      and ``min_jump``, or longer than ``max_step``, or turns by ``max_turn`` or more.
     * ``resolution`` (m): spacing of the densified path (SE(2) geodesic interpolation between
       waypoints) handed to TOPPRA.
     * ``rotation_radius`` (m): weight of rotations in the path length,
@@ -78,8 +81,10 @@ class RootPathOptions:
       curvature ``κ`` and cuts sharp corners by ``≈ 0.4σ``. 0 disables it.
     """
 
-    max_step: float = 3.0
-    max_turn: float = np.pi / 2
+    jump_ratio: float = 25.0
+    min_jump: float = 0.5
+    max_step: float = 50.0
+    max_turn: float = np.pi
     resolution: float = 0.05
     rotation_radius: float = 0.5
     smoothing: float = 0.08
@@ -163,15 +168,19 @@ def root_path_xytheta(
     d = np.diff(xyt, axis=0)
     trans = np.linalg.norm(d[:, :2], axis=1)
     rot = np.abs(d[:, 2])
-    jump = (trans > options.max_step) | (rot > options.max_turn)
+    step = np.hypot(trans, options.rotation_radius * rot)
+    limit = min(
+        options.max_step, max(options.min_jump, options.jump_ratio * float(np.median(step)))
+    )
+    jump = (step > limit) | (rot >= options.max_turn - 1e-9)
     if jump.any():
         i = int(np.where(jump)[0][0])
         raise RootPathError(
-            f"root path jumps between waypoints {i} and {i + 1}: {trans[i]:.3f} m, "
-            f"{rot[i]:.3f} rad (limits {options.max_step} m, {options.max_turn:.3f} rad: "
-            "RootPathOptions.max_step, max_turn)"
+            f"root path jumps between waypoints {i} and {i + 1}: {trans[i]:.3f} m and "
+            f"{rot[i]:.3f} rad (a step above {limit:.3f} m, {options.jump_ratio:g}x the median "
+            f"step, or a turn of π or more; see RootPathOptions)"
         )
-    if float(np.sum(np.hypot(trans, options.rotation_radius * rot))) < 1e-6:
+    if float(np.sum(step)) < 1e-6:
         raise RootPathError("root path has zero length: all configurations are equal")
     return xyt
 

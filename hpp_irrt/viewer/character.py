@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import json
 import logging
 import os
 import signal
@@ -79,6 +80,7 @@ class CharacterViewer:
         self.vis = viewer
         self.human = human if human is not None else HumanModel()
         self._scene_count = 0
+        self._camera: tuple[np.ndarray, np.ndarray] | None = None
         self._load_character()
 
     # ------------------------------------------------------------------ lifecycle
@@ -151,11 +153,14 @@ class CharacterViewer:
         self.viz.display(np.asarray(q, dtype=float))
 
     def set_camera(self, target: np.ndarray, position: np.ndarray) -> None:
-        """Orbit camera looking at ``target`` from ``position`` (world frame, Z up)."""
-        self.vis["/Cameras/default"].set_transform(
-            mt.translation_matrix(np.asarray(target, dtype=float))
-        )
-        x, y, z = np.asarray(position, dtype=float) - np.asarray(target, dtype=float)
+        """Camera at ``position`` looking at ``target`` (world frame, Z up, metres).
+
+        meshcat 0.3.2 has no command for the orbit target: the live viewer keeps looking at
+        the origin (the camera is placed at ``position``), the HTML export sets the target
+        with a line of script (:meth:`static_html`)."""
+        self._camera = (np.asarray(target, dtype=float), np.asarray(position, dtype=float))
+        self.vis["/Cameras/default"].set_transform(np.eye(4))
+        x, y, z = self._camera[1]
         self.vis["/Cameras/default/rotated/<object>"].set_property(
             "position", [float(x), float(z), float(-y)]
         )
@@ -217,11 +222,24 @@ class CharacterViewer:
         lo, hi = xy.min(axis=0), xy.max(axis=0)
         centre = np.array([*(0.5 * (lo + hi)), 0.8])
         extent = max(float(np.max(hi - lo)), 2.0)
-        self.set_camera(centre, centre + np.array([-0.6, -1.0, 0.7]) * extent)
+        self.set_camera(centre, centre + np.array([-0.25, -0.55, 1.0]) * extent)
 
     # ------------------------------------------------------------------ export
     def static_html(self) -> str:
-        return self.vis.static_html()
+        """``Visualizer.static_html()`` plus a script aiming the camera (see :meth:`set_camera`)."""
+        html = self.vis.static_html()
+        if self._camera is None:
+            return html
+        t, p = (np.array([v[0], v[2], -v[1]]) for v in self._camera)  # three.js is Y up
+        target, position = json.dumps(t.round(4).tolist()), json.dumps(p.round(4).tolist())
+        script = (
+            f"<script>(function(){{var t={target}, p={position};"
+            "viewer.controls.target.set(t[0], t[1], t[2]);"
+            "viewer.camera.position.set(p[0], p[1], p[2]);"
+            "viewer.controls.update(); viewer.set_dirty();})();</script>"
+        )
+        i = html.rfind("</body>")
+        return html[:i] + script + html[i:] if i >= 0 else html + script
 
     def save_html(self, path: str | Path) -> Path:
         """Write the standalone HTML replay of everything shown (with the animation)."""

@@ -1,0 +1,169 @@
+"""PATH_TO_TRAJ: body-frame limits checked densely, path following, rest at both ends, and
+bad root paths."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hpp_irrt.locomotion import (
+    LocomotionLimits,
+    RootPathError,
+    RootTrajectory,
+    path_to_trajectory,
+)
+from hpp_irrt.locomotion.root_path import densify, root_path_xytheta, to_planar
+
+LIMITS = LocomotionLimits()
+
+
+def s_curve(n: int = 60, heading_offset: float = 0.0) -> np.ndarray:
+    """An S-shaped path; the heading is the tangent plus an offset (side-ways walking)."""
+    u = np.linspace(0.0, 1.0, n)
+    x, y = 8.0 * u, 1.5 * np.sin(2 * np.pi * u)
+    th = np.unwrap(np.arctan2(np.gradient(y), np.gradient(x))) + heading_offset
+    return np.column_stack([x, y, th])
+
+
+def distance_to_polyline(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    a, b = poly[:-1], poly[1:]
+    ab = b - a
+    t = np.clip(
+        np.einsum("pij,ij->pi", points[:, None] - a[None], ab) / np.einsum("ij,ij->i", ab, ab), 0, 1
+    )
+    proj = a[None] + t[..., None] * ab[None]
+    return np.min(np.linalg.norm(points[:, None] - proj, axis=2), axis=1)
+
+
+def check_limits(traj: RootTrajectory, limits: LocomotionLimits, tol: float = 1e-3) -> None:
+    t = np.arange(0.0, traj.duration, 2e-3)
+    c = traj.controls(t)
+    r = traj.control_rates(t)
+    assert c[:, 0].max() <= limits.forward_speed + tol
+    assert c[:, 0].min() >= -limits.backward_speed - tol
+    assert np.abs(c[:, 1]).max() <= limits.angular_speed + tol
+    assert np.abs(c[:, 2]).max() <= limits.lateral_speed + tol
+    assert np.abs(c[:, 0] * c[:, 1]).max() <= limits.centripetal_acceleration + tol
+    assert np.abs(r[:, 0]).max() <= limits.forward_acceleration + tol
+    assert np.abs(r[:, 1]).max() <= limits.angular_acceleration + tol
+    assert np.abs(r[:, 2]).max() <= limits.lateral_acceleration + tol
+
+
+@pytest.mark.parametrize("offset", [0.0, 0.5, np.pi])  # forwards, crab-wise, backwards
+def test_limits_hold_between_grid_points(offset):
+    traj = path_to_trajectory(s_curve(heading_offset=offset), LIMITS)
+    check_limits(traj, LIMITS)
+    c = traj.controls(np.linspace(0, traj.duration, 400))
+    if offset == np.pi:
+        assert c[:, 0].min() < -0.4  # backwards at close to the backward limit
+    if offset == 0.5:
+        assert np.abs(c[:, 2]).max() > 0.25  # lateral speed near its limit
+
+
+def test_starts_and_ends_at_rest_and_is_time_optimal():
+    traj = path_to_trajectory(s_curve(), LIMITS)
+    c = traj.controls(np.array([0.0, traj.duration]))
+    assert np.allclose(c, 0.0, atol=1e-6)
+    # Some limit is active most of the time: the speed reaches the forward limit.
+    v = traj.controls(np.linspace(0, traj.duration, 500))[:, 0]
+    assert v.max() > 0.95 * LIMITS.forward_speed
+
+
+def test_follows_the_path():
+    path = s_curve()
+    traj = path_to_trajectory(path, LIMITS)
+    t = np.linspace(0.0, traj.duration, 2000)
+    poses = traj(t)
+    dense = densify(root_path_xytheta(path))
+    assert distance_to_polyline(poses[:, :2], dense[:, :2]).max() < 0.01
+    assert np.allclose(poses[0], path[0], atol=1e-6) and np.allclose(poses[-1], path[-1], atol=1e-6)
+    # Heading: at each pose, close to the heading of the nearest dense waypoint.
+    k = np.argmin(np.linalg.norm(poses[:, None, :2] - dense[None, :, :2], axis=2), axis=1)
+    assert np.abs(poses[:, 2] - dense[k, 2]).max() < 0.05
+
+
+def test_body_limits_are_not_world_boxes():
+    """Walking along y with the heading along y is forward walking: it reaches the forward
+    speed limit, which a world-axis box on ẏ with the lateral limit would forbid."""
+    u = np.linspace(0, 1, 20)
+    path = np.column_stack([0 * u, 4 * u, np.full_like(u, np.pi / 2)])
+    traj = path_to_trajectory(path, LIMITS)
+    c = traj.controls(np.linspace(0, traj.duration, 500))
+    assert c[:, 0].max() > 1.4 and np.abs(c[:, 2]).max() < 1e-6
+
+
+def test_accepts_planar_configurations_and_path_objects():
+    path = s_curve()
+
+    class FakePath:
+        waypoints = to_planar(path)
+
+    a = path_to_trajectory(to_planar(path), LIMITS)
+    b = path_to_trajectory(FakePath(), LIMITS)
+    c = path_to_trajectory(path, LIMITS)
+    assert a.duration == pytest.approx(c.duration, rel=1e-6)
+    assert b.duration == pytest.approx(c.duration, rel=1e-6)
+
+
+def test_planar_heading_is_unwrapped_across_pi():
+    """A turn through θ = ±π given as (cos, sin) pairs turns by the short way, continuously."""
+    th = np.linspace(3 * np.pi / 4, 5 * np.pi / 4, 20)
+    xy = np.column_stack([np.cos(th - np.pi / 2), np.sin(th - np.pi / 2)]) * 2.0
+    q = np.column_stack([xy, np.cos(th), np.sin(th)])
+    xyt = root_path_xytheta(q)
+    assert np.allclose(np.diff(xyt[:, 2]), np.diff(th), atol=1e-9)
+
+
+def test_translation2d_heading_follows_walking_direction():
+    u = np.linspace(0, 1, 30)
+    xy = np.column_stack([3 * u, 3 * u])
+    xyt = root_path_xytheta(xy, root_joint="translation2d")
+    assert np.allclose(xyt[:, 2], np.pi / 4)
+    traj = path_to_trajectory(xy, LIMITS, root_joint="translation2d")
+    c = traj.controls(np.linspace(0, traj.duration, 200))
+    assert np.abs(c[:, 2]).max() < 1e-6 and c[:, 0].max() > 1.4
+
+
+@pytest.mark.parametrize(
+    ("path", "root_joint", "match"),
+    [
+        (np.array([[0.0, 0.0, 0.0]]), None, "at least 2"),
+        (np.array([[0.0, 0.0, 0.0], [np.nan, 1.0, 0.0]]), None, "NaN"),
+        (np.array([[0.0, 0.0, 1.0, 0.0], [1.0, 0.0, 0.5, 0.0]]), None, "unit circle"),
+        (np.zeros((5, 3)), None, "zero length"),
+        (np.zeros((4, 7)), None, "free flyer"),
+        (np.zeros((4, 7)), "freeflyer", "'freeflyer' root joint"),
+        (np.zeros((4, 3)), "planar", "nq 4"),
+        (np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 4.0]]), None, "jumps"),
+        ("not a path", None, "not an array"),
+        (np.arange(5.0), None, "2-D array"),
+    ],
+)
+def test_bad_paths(path, root_joint, match):
+    with pytest.raises(RootPathError, match=match):
+        path_to_trajectory(path, LIMITS, root_joint=root_joint)
+
+
+def test_jump_in_a_dense_path():
+    u = np.linspace(0, 1, 50)
+    path = np.column_stack([2 * u, 0 * u, 0 * u])
+    path[25:, 1] += 1.5  # teleport 1.5 m sideways between waypoints 24 and 25
+    with pytest.raises(RootPathError, match="jumps between waypoints 24 and 25"):
+        path_to_trajectory(path, LIMITS)
+
+
+def test_sparse_shortcut_path_is_not_a_jump():
+    """A shortcut path has long straight segments of very different lengths."""
+    path = np.array(
+        [[0.6, 5.6, 0.0], [2.0, 5.6, 0.0], [3.0, 4.5, -1.57], [3.0, 2.0, -1.57], [8.2, 1.2, 0.0]]
+    )
+    traj = path_to_trajectory(path, LIMITS)
+    assert traj.duration > 5.0
+    check_limits(traj, LIMITS)
+
+
+def test_timed_samples_validation():
+    with pytest.raises(RootPathError, match="increase strictly"):
+        RootTrajectory.from_samples(np.array([0.0, 1.0, 1.0]), np.zeros((3, 3)))
+    with pytest.raises(RootPathError, match="NaN"):
+        RootTrajectory.from_samples(np.array([0.0, 1.0]), np.array([[0, 0, 0], [np.nan, 0, 0]]))
