@@ -79,8 +79,12 @@ class GaitModelParameters:
     onset_speed: float = 0.3
     #: Lateral distance between the two feet's ankles at mid-stance (m).
     step_width: float = 0.17
-    #: Extra step width per metre of lateral displacement per stance (side steps).
-    lateral_width_gain: float = 0.4
+    #: Extra step width per metre of lateral displacement per stance (side steps): with a gain
+    #: of 1 the feet come back to ``step_width`` apart in the narrow double support.
+    lateral_width_gain: float = 1.0
+    #: Extra step width per radian of heading change per step (turns), so that the toes of
+    #: the two feet do not meet when the body turns between them.
+    turn_width_gain: float = 0.15
     #: Lead of the stance anchor over the mid-stance body position, per m/s of forward
     #: speed (s): the body passes over the foot slightly before mid-stance.
     anchor_lead: float = 0.07
@@ -181,7 +185,11 @@ class ProceduralGait:
         a_s = float(min(1.0, ve / p.onset_speed))
         f = float(np.clip(v / p.reference_speed, -0.6, 1.2))
         back = 0.6 if f < 0 else 1.0
-        width = p.step_width + p.lateral_width_gain * abs(vl) * duty * period
+        width = (
+            p.step_width
+            + p.lateral_width_gain * abs(vl) * duty * period
+            + p.turn_width_gain * abs(w) * 0.5 * period
+        )
         dx = -p.anchor_lead * v
         offset = np.array(
             [[dx, 0.5 * width, p.toe_out * a_f], [dx, -0.5 * width, -p.toe_out * a_f]]

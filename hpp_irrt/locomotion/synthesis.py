@@ -211,13 +211,15 @@ def foot_targets(
     min_lift_ratio: float = 0.35,
     min_lift_cap: float = 0.025,
     toe_clearance: float = 0.015,
+    min_gap: float = 0.14,
 ) -> tuple[np.ndarray, np.ndarray]:
     """World poses of both foot frames at every frame: ``R (F,2,3,3)``, ``o (F,2,3)``.
 
     The swing lift is at least ``min(min_lift_ratio·d, min_lift_cap)`` for a step of length
     ``d`` (m, plus 0.15 m per radian of heading change) so that small steps near rest lift
     the foot instead of sliding it; ``toe_clearance`` (m, at most the lift) is the toe's
-    clearance at mid-swing.
+    clearance at mid-swing; the swing foot keeps its sole line ``min_gap`` (m) from the
+    stance foot's (:func:`keep_feet_apart`).
     """
     nf = frames.phase.size
     rot = np.zeros((nf, 2, 3, 3))
@@ -252,7 +254,43 @@ def foot_targets(
             pitch = np.maximum(pitch, _toe_clearance_pitch(o[:, 2], clearance, foot))
             rot[sw, f] = rot_z(psi) @ R_BODY_MODEL @ rot_z(pitch)
             pos[sw, f] = o
-    return rot, pos
+    return rot, keep_feet_apart(rot, pos, plan, foot, min_gap)
+
+
+def _sole_line(rot: np.ndarray, pos: np.ndarray, foot: FootGeometry, n: int = 6) -> np.ndarray:
+    """Horizontal positions of ``n`` points from heel to toe on the sole, ``(F, n, 2)``."""
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    local = (1.0 - s) * foot.heel + s * foot.toe
+    return (np.einsum("fij,nj->fni", rot, local) + pos[:, None, :])[..., :2]
+
+
+def keep_feet_apart(
+    rot: np.ndarray, pos: np.ndarray, plan: FootPlan, foot: FootGeometry, min_gap: float
+) -> np.ndarray:
+    """Swing ankles pushed sideways, away from the stance foot, where the two sole lines
+    (heel to toe) come closer than ``min_gap`` (m): by ``(min_gap − d)·sqrt(sin πτ)``, so
+    the push vanishes at lift-off and touch-down; ``pos`` is modified and returned."""
+    for f in range(2):
+        g = 1 - f
+        sel = ~plan.stance[:, f] & plan.stance[:, g]
+        if not sel.any():
+            continue
+        a = _sole_line(rot[sel, f], pos[sel, f], foot)  # swing
+        b = _sole_line(rot[sel, g], pos[sel, g], foot)  # stance
+        diff = a[:, :, None, :] - b[:, None, :, :]
+        dist = np.linalg.norm(diff, axis=3).reshape(a.shape[0], -1)
+        k = np.argmin(dist, axis=1)
+        d = dist[np.arange(k.size), k]
+        push = np.maximum(min_gap - d, 0.0) * np.sqrt(np.sin(np.pi * plan.progress[sel, f]))
+        if not np.any(push > 0):
+            continue
+        direction = diff.reshape(a.shape[0], -1, 2)[np.arange(k.size), k]
+        # Degenerate (touching) lines: push along the stance foot's outward lateral axis.
+        lateral = rot[sel, g][:, :2, 2] * (1.0 if g == 0 else -1.0)  # model z = right
+        norm = np.linalg.norm(direction, axis=1, keepdims=True)
+        direction = np.where(norm > 1e-6, direction / np.maximum(norm, 1e-12), lateral)
+        pos[sel, f, :2] += push[:, None] * direction
+    return pos
 
 
 # ---------------------------------------------------------------------------- pelvis

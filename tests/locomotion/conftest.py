@@ -50,13 +50,24 @@ def side_step_path() -> np.ndarray:
     return left
 
 
+def spot_turn_path() -> np.ndarray:
+    """A half turn on the spot."""
+    u = np.linspace(0.0, 1.0, 20)
+    return np.column_stack([np.zeros_like(u), np.zeros_like(u), np.pi * u])
+
+
 @pytest.fixture(scope="session")
 def reference_paths() -> dict[str, np.ndarray]:
-    """Root paths (x, y, θ) of the three reference walks."""
-    return {"straight": straight_path(), "turning": turning_path(), "side-step": side_step_path()}
+    """Root paths (x, y, θ) of the reference walks."""
+    return {
+        "straight": straight_path(),
+        "turning": turning_path(),
+        "side-step": side_step_path(),
+        "spot-turn": spot_turn_path(),
+    }
 
 
 @pytest.fixture(scope="session")
 def walks(controller, reference_paths):
-    """The three reference animations: straight, turning, side-stepping."""
+    """The reference animations: straight, turning, side-stepping, turning on the spot."""
     return {name: animate(path, controller=controller) for name, path in reference_paths.items()}

@@ -13,7 +13,7 @@ from hpp_irrt.locomotion import RootTrajectory, stance_slip
 from hpp_irrt.locomotion.metrics import sole_points, stance_heights
 from hpp_irrt.locomotion.root_path import densify, integrate_twist, root_path_xytheta
 
-WALKS = ["straight", "turning", "side-step"]
+WALKS = ["straight", "turning", "side-step", "spot-turn"]
 
 
 def mirror_velocity_limits(human) -> np.ndarray:
@@ -53,6 +53,18 @@ def test_feet_on_the_floor(walks, human, walk):
     heights = stance_heights(anim.contacts, pts)
     assert np.abs(heights).max() < 2e-3  # stance feet touch the floor
     assert pts[..., 2].min() > -3e-3  # no foot goes through it
+
+
+@pytest.mark.parametrize("walk", WALKS)
+def test_feet_do_not_overlap(walks, human, walk):
+    """Where both feet are near the floor, their heel-toe lines stay a foot's width apart."""
+    anim = walks[walk]
+    pts = sole_points(human, anim.configurations)  # (F, 2 feet, heel/toe, 3)
+    s = np.linspace(0.0, 1.0, 8)[:, None, None]
+    lines = pts[:, :, None, 0, :2] * (1 - s.T[..., None]) + pts[:, :, None, 1, :2] * s.T[..., None]
+    d = np.linalg.norm(lines[:, 0, :, None] - lines[:, 1, None, :], axis=3).min(axis=(1, 2))
+    low = (pts[..., 2].min(axis=2) < 0.04).all(axis=1)
+    assert d[low].min() > 2 * human.foot.half_width, f"{walk}: feet {d[low].min():.3f} m apart"
 
 
 @pytest.mark.parametrize("walk", WALKS)
