@@ -18,8 +18,11 @@ locomotion controller (gait quantities interpolated from the samples):
    ``p = p_hs·(1 − S(σ/σ₁))`` during the heel rocker, 0 while flat, ``p_to·((σ − σ₂)/(1 − σ₂))²``
    after heel-off. In swing the ankle goes from its lift-off to its touch-down position with
    the profile ``m(τ) = S(τ) = 3τ² − 2τ³`` horizontally (peak speed 1.5× the mean), plus a lift
-   ``h·sin²(π·τ^0.8)`` vertically; the pitch goes from ``p_to`` to ``p_hs`` along ``S(τ/0.75)``
-   (``S`` the smoothstep), the heading along ``m(τ)``.
+   ``h·sin²(π·τ^0.8)`` vertically; the pitch goes from ``p_to`` to ``p_hs`` along
+   ``S((τ − 0.25)/0.75)`` (the foot hangs toes-down in early swing), raised where needed to
+   keep the toe ``c·sin(πτ)`` above the floor; the heading follows ``m(τ)``. The swing foot
+   is pushed sideways where it would pass closer than a foot's width to the stance foot
+   (:func:`keep_feet_apart`).
 3. **Pelvis.** ``M_pelvis = M_B · (t, exp(r)) · R_BM`` from the pelvis offset ``(t, r)`` in the
    body frame. Its height is limited so that the stance feet stay within
    ``margin·(thigh + shank)`` of their hips (:func:`pelvis_height_bound`); swing feet out of
