@@ -48,6 +48,10 @@ log = logging.getLogger(__name__)
 #: in hand-written files); farther from 1 they are refused.
 QUATERNION_TOLERANCE = 1e-3
 
+#: Largest number of configurations processed by one batched Pinocchio call (bigger
+#: batches are split): the replicated models stay small.
+MAX_BATCH = 2048
+
 
 @dataclass(frozen=True)
 class _Block:
@@ -187,6 +191,8 @@ class ConfigurationSpace:
 
     # -- many configurations in one call ---------------------------------------------------
     def _batch(self, n: int) -> tuple[pin.Model, np.ndarray]:
+        if n > MAX_BATCH:
+            raise ValueError(f"batches hold at most {MAX_BATCH} configurations, got {n}")
         capacity = 64
         while capacity < n:
             capacity *= 2
@@ -196,22 +202,30 @@ class ConfigurationSpace:
         return self._batches[capacity]
 
     def differences(self, Q0: np.ndarray, Q1: np.ndarray) -> np.ndarray:
-        """Row-wise ``Q1[i] ⊖ Q0[i]`` (shape (M, nv)) in one Pinocchio call."""
+        """Row-wise ``Q1[i] ⊖ Q0[i]`` (shape (M, nv)), one Pinocchio call per ``MAX_BATCH`` rows."""
         Q0, Q1 = np.atleast_2d(Q0), np.atleast_2d(Q1)
         m = len(Q0)
         if m == 0:
             return np.zeros((0, self.nv))
+        if m > MAX_BATCH:
+            return np.concatenate(
+                [self.differences(Q0[a : a + MAX_BATCH], Q1[a : a + MAX_BATCH]) for a in range(0, m, MAX_BATCH)]
+            )
         model, neutral = self._batch(m)
         a, b = neutral.copy(), neutral.copy()
         a[: m * self.nq], b[: m * self.nq] = Q0.ravel(), Q1.ravel()
         return pin.difference(model, a, b)[: m * self.nv].reshape(m, self.nv)
 
     def integrates(self, Q: np.ndarray, V: np.ndarray) -> np.ndarray:
-        """Row-wise ``Q[i] ⊕ V[i]`` (shape (M, nq)) in one Pinocchio call."""
+        """Row-wise ``Q[i] ⊕ V[i]`` (shape (M, nq)), one Pinocchio call per ``MAX_BATCH`` rows."""
         Q, V = np.atleast_2d(Q), np.atleast_2d(V)
         m = len(Q)
         if m == 0:
             return np.zeros((0, self.nq))
+        if m > MAX_BATCH:
+            return np.concatenate(
+                [self.integrates(Q[a : a + MAX_BATCH], V[a : a + MAX_BATCH]) for a in range(0, m, MAX_BATCH)]
+            )
         model, neutral = self._batch(m)
         q = neutral.copy()
         q[: m * self.nq] = Q.ravel()
@@ -273,10 +287,12 @@ class ConfigurationSpace:
         rotation = ~m
         if rotation.any():
             Q[:, rotation] = rng.standard_normal((n, int(rotation.sum())))
-            model, neutral = self._batch(n)
-            q = neutral.copy()
-            q[: n * self.nq] = Q.ravel()
-            Q = pin.normalize(model, q)[: n * self.nq].reshape(n, self.nq)
+            for a in range(0, n, MAX_BATCH):
+                rows = Q[a : a + MAX_BATCH]
+                model, neutral = self._batch(len(rows))
+                q = neutral.copy()
+                q[: rows.size] = rows.ravel()
+                Q[a : a + MAX_BATCH] = pin.normalize(model, q)[: rows.size].reshape(rows.shape)
         return Q
 
     def within_bounds(self, Q: np.ndarray) -> np.ndarray:

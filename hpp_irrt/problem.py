@@ -229,9 +229,7 @@ def parse_configuration(entry: Any, root_joint: str, nq: int, where: str) -> np.
             if xy.shape != (2,):
                 raise ProblemError(f"{where}: xy needs 2 values, got {xy.tolist()}")
             theta = float(entry.get("theta", 0.0))
-            model = pin.Model()
-            model.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "root")
-            return pin.integrate(model, pin.neutral(model), np.array([*xy, theta]))
+            return np.array([xy[0], xy[1], np.cos(theta), np.sin(theta)])
         xy = np.asarray(entry["xy"], dtype=float)
         if xy.shape != (2,):
             raise ProblemError(f"{where}: xy needs 2 values, got {xy.tolist()}")

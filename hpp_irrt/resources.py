@@ -2,14 +2,14 @@
 
 ``robots/`` and ``scenes/`` sit at the top of the repository and are installed as the data
 packages ``hpp_irrt._robots`` and ``hpp_irrt._scenes`` (see ``setup.py``), so both a
-checkout and a normal ``pip install .`` find them through :mod:`importlib.resources`.
+checkout and a normal ``pip install .`` find them through their import specs.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import sys
-from importlib import resources
 from pathlib import Path
 
 from .errors import ModelError
@@ -18,12 +18,16 @@ _REPO_ROOT = Path(__file__).resolve().parent.parent
 
 
 def _data_dir(package: str, folder: str) -> Path:
+    # The data packages have no __init__.py: they are namespace packages, whose
+    # ``resources.files`` is a MultiplexedPath; their spec lists the real folders.
     try:
-        path = Path(str(resources.files(package)))
+        spec = importlib.util.find_spec(package)
+    except ModuleNotFoundError:
+        spec = None
+    for location in (spec.submodule_search_locations or []) if spec else []:
+        path = Path(location)
         if path.is_dir():
             return path
-    except ModuleNotFoundError:
-        pass
     path = _REPO_ROOT / folder
     if path.is_dir():
         return path

@@ -65,7 +65,7 @@ class Device(ABC):
         self.nq = int(nq)
         self.history = DeviceHistory()
 
-    def start(self) -> None:
+    def start(self) -> None:  # noqa: B027 - optional hook
         """Open the device (called in the process that polls it, before the first read)."""
 
     @abstractmethod
@@ -75,10 +75,10 @@ class Device(ABC):
         Raises :class:`~hpp_irrt.devices.errors.DeviceDisconnected` when the device is gone.
         """
 
-    def send_force(self, force: np.ndarray) -> None:
+    def send_force(self, force: np.ndarray) -> None:  # noqa: B027 - optional hook
         """Render the pseudo-force (tangent vector, already scaled and saturated)."""
 
-    def close(self) -> None:
+    def close(self) -> None:  # noqa: B027 - optional hook
         """Release the device."""
 
     def poll(self, t: float) -> DeviceSample | None:

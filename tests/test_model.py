@@ -1,0 +1,77 @@
+import pinocchio as pin
+import pytest
+
+from hpp_irrt import ModelError, load_robot, load_scene
+from hpp_irrt.model import build_collision_model
+from hpp_irrt.resources import robots_dir
+
+CUBE = robots_dir() / "cube" / "cube.urdf"
+
+
+@pytest.mark.parametrize(("root_joint", "nq", "nv"), [("freeflyer", 7, 6), ("planar", 4, 3), ("translation2d", 2, 2)])
+def test_dimensions_per_root_joint(root_joint, nq, nv):
+    robot = load_robot(CUBE, root_joint)
+    assert (robot.nq, robot.nv) == (nq, nv)
+    assert len(robot.collision_model.geometryObjects) == 1
+
+
+def test_unknown_root_joint_is_named():
+    with pytest.raises(ModelError, match="unknown root joint type 'spherical'"):
+        load_robot(CUBE, "spherical")
+
+
+def test_malformed_urdf_names_file_and_line(tmp_path):
+    bad = tmp_path / "bad.urdf"
+    bad.write_text('<robot name="x">\n  <link name="a">\n</robot>\n')
+    with pytest.raises(ModelError, match=r"bad\.urdf: malformed URDF \(XML error at line 3"):
+        load_robot(bad, "freeflyer")
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ModelError, match="no such URDF file"):
+        load_robot(tmp_path / "nope.urdf", "freeflyer")
+
+
+def test_missing_mesh_names_link_and_mesh(tmp_path):
+    urdf = tmp_path / "meshy.urdf"
+    urdf.write_text(
+        '<robot name="m"><link name="body"><collision><geometry>'
+        '<mesh filename="meshes/missing.stl"/></geometry></collision></link></robot>'
+    )
+    with pytest.raises(ModelError, match=r"link 'body' \(collision\): mesh file 'meshes/missing.stl' not found"):
+        load_robot(urdf, "freeflyer")
+
+
+def test_scene_with_movable_joint_is_refused(tmp_path):
+    urdf = tmp_path / "door.urdf"
+    urdf.write_text(
+        '<robot name="d"><link name="a"/><link name="b"><collision><geometry><box size="1 1 1"/>'
+        '</geometry></collision></link><joint name="hinge" type="revolute"><parent link="a"/>'
+        '<child link="b"/><axis xyz="0 0 1"/><limit lower="0" upper="1" effort="1" velocity="1"/>'
+        "</joint></robot>"
+    )
+    with pytest.raises(ModelError, match="fixed joints only; movable joints: \\['hinge'\\]"):
+        load_scene([urdf])
+
+
+def test_scene_objects_are_world_fixed_and_paired(tmp_path):
+    urdf = tmp_path / "two.urdf"
+    urdf.write_text(
+        '<robot name="s"><link name="root"/>'
+        '<link name="a"><collision><geometry><box size="1 1 1"/></geometry></collision></link>'
+        '<joint name="ja" type="fixed"><parent link="root"/><child link="a"/><origin xyz="1 2 3"/></joint>'
+        '<link name="b"><collision><origin xyz="0 0 1"/><geometry><sphere radius="0.1"/></geometry></collision></link>'
+        '<joint name="jb" type="fixed"><parent link="a"/><child link="b"/><origin xyz="0 1 0"/></joint>'
+        "</robot>"
+    )
+    scene = load_scene([urdf])
+    positions = sorted(tuple(o.placement.translation) for o in scene.collision_objects)
+    assert positions == [(1.0, 2.0, 3.0), (1.0, 3.0, 4.0)]
+    assert all(o.parentJoint == 0 for o in scene.collision_objects)
+    geometry = build_collision_model(load_robot(CUBE, "freeflyer"), scene)
+    assert len(geometry.collisionPairs) == 2
+    assert isinstance(geometry, pin.GeometryModel)
+
+
+def test_robot_radius_of_cube():
+    assert load_robot(CUBE, "freeflyer").radius() == pytest.approx(0.1 * 3**0.5)

@@ -1,0 +1,47 @@
+import numpy as np
+import pytest
+
+from hpp_irrt.collision import CollisionChecker
+from hpp_irrt.path_validation import DiscretizedPathValidation, certified_margin
+from tests.conftest import assert_path_collision_free
+
+
+def test_longest_valid_prefix_matches_dense_scan(hole):
+    checker = CollisionChecker(hole.space, hole.geometry_model, security_margin=0.0)
+    validation = DiscretizedPathValidation(hole.space, checker, resolution=0.01, chunk=7)
+    rng = np.random.default_rng(5)
+    Q0 = hole.space.sample(rng, 300)
+    Q0 = Q0[~checker.collisions(Q0)][:60]
+    Q1 = hole.space.sample(rng, len(Q0))
+    result = validation.validate_edges(Q0, Q1)
+    for k in range(len(Q0)):
+        n = int(np.ceil(result.length[k] / 0.01))
+        t = np.arange(1, n + 1) / n
+        hits = checker.collisions(hole.space.interpolates(np.repeat(Q0[k : k + 1], n, 0), np.repeat(Q1[k : k + 1], n, 0), t))
+        first = int(np.argmax(hits)) if hits.any() else n
+        assert result.t[k] == pytest.approx(first / n)
+        np.testing.assert_allclose(result.q[k], hole.space.interpolate(Q0[k], Q1[k], first / n), atol=1e-9)
+    assert 0 < result.valid.sum() < len(Q0)
+
+
+def test_zero_length_edge_is_valid(hole):
+    result = hole.path_validation.validate_edges(hole.q_start[None, :], hole.q_start[None, :])
+    assert result.valid[0] and result.length[0] == 0
+
+
+def test_certified_margin_formula():
+    assert certified_margin(0.01, 0.2, 0.2) == pytest.approx(0.005 * 2**0.5)
+    assert certified_margin(0.02, 0.0, 1.0) == pytest.approx(0.01)
+
+
+def test_certified_edges_are_collision_free_between_samples(hole):
+    """Edges accepted with the certified margin never collide when re-checked 10x finer."""
+    rng = np.random.default_rng(6)
+    Q0 = hole.space.sample(rng, 400)
+    Q0 = Q0[hole.checker.valid(Q0)][:150]
+    Q1 = hole.space.sample(rng, len(Q0))
+    result = hole.path_validation.validate_edges(Q0, Q1)
+    accepted = np.flatnonzero(result.t > 0)
+    assert len(accepted) > 50
+    for k in accepted:
+        assert_path_collision_free(hole, np.array([Q0[k], result.q[k]]), ends=False)
