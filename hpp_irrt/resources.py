@@ -1,7 +1,8 @@
 """Where hpp-irrt finds its data: shipped robots and scenes, example-robot-data, the cache.
 
 ``robots/`` and ``scenes/`` sit at the top of the repository and are installed as the data
-packages ``hpp_irrt._robots`` and ``hpp_irrt._scenes`` (see ``setup.py``), so both a
+packages ``hpp_irrt.robots`` and ``hpp_irrt.scenes`` (see ``setup.py``) — siblings in both
+layouts, so the relative paths in problem files hold — and both a
 checkout and a normal ``pip install .`` find them through their import specs.
 """
 
@@ -36,12 +37,12 @@ def _data_dir(package: str, folder: str) -> Path:
 
 def robots_dir() -> Path:
     """Folder of the shipped robot URDFs (silencer, character bounding box, ...)."""
-    return _data_dir("hpp_irrt._robots", "robots")
+    return _data_dir("hpp_irrt.robots", "robots")
 
 
 def scenes_dir() -> Path:
     """Folder of the shipped scene URDFs and problem files."""
-    return _data_dir("hpp_irrt._scenes", "scenes")
+    return _data_dir("hpp_irrt.scenes", "scenes")
 
 
 def problems_dir() -> Path:
@@ -70,10 +71,9 @@ def example_robot_data_dir() -> Path:
 def package_dirs() -> list[str]:
     """Folders searched to resolve ``package://NAME/...`` URIs in URDFs.
 
-    ``package://example-robot-data/...`` resolves under the cmeel share folder;
-    ``package://hpp_irrt_robots/...`` and ``package://hpp_irrt_scenes/...`` are not used by
-    the shipped files, which refer to their meshes by relative paths. ``ROS_PACKAGE_PATH``
-    entries are appended, as ROS tools do.
+    ``package://example-robot-data/...`` resolves under the cmeel share folder (the shipped
+    files refer to their own meshes by relative paths). ``ROS_PACKAGE_PATH`` entries are
+    appended, as ROS tools do.
     """
     dirs = [str(robots_dir()), str(scenes_dir())]
     try:

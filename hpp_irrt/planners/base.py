@@ -107,11 +107,10 @@ class Planner(ABC):
         """One round; returns whether the problem is solved."""
         if not self._started:
             raise PlanningError(f"{self.name}: call start_solve() before step()")
-        if self._solution is None:
-            found = self._step()
-            self.stats.steps += 1
-            if found is not None:
-                self._solution = found
+        found = self._step()
+        self.stats.steps += 1
+        if found is not None and self._solution is None:
+            self._solution = found  # later steps keep growing the trees; the first path stays
         self._update_stats()
         return self._solution is not None
 
@@ -161,6 +160,5 @@ class Planner(ABC):
         except KeyboardInterrupt:
             reason = "KeyboardInterrupt"
             log.warning("%s interrupted by Ctrl-C; returning the trees built so far", self.name)
-        solution = self.finish_solve()
-        self.stats.termination = reason if not solution.solved or stop_on_solution else reason
-        return solution
+        self.stats.termination = reason
+        return self.finish_solve()

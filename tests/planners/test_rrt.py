@@ -1,0 +1,83 @@
+import threading
+
+import numpy as np
+import pytest
+
+from hpp_irrt import RRT, IterationLimit, PlanningError, RRTOptions, TimeLimit, load_problem
+from hpp_irrt.planners.extension import Extension, extend
+from hpp_irrt.steering import StraightSteering
+from hpp_irrt.tree import Tree
+from tests.conftest import assert_path_collision_free
+
+
+@pytest.mark.parametrize("name", ["easy", "hole"])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_rrt_solves_shipped_problems_with_collision_free_paths(name, seed):
+    problem = load_problem(name)
+    solution = RRT(problem, seed=seed).solve(time_limit=60)
+    assert solution.solved and solution.stats.solved
+    assert_path_collision_free(problem, solution.path.waypoints)
+    stats = solution.stats
+    assert stats.iterations > 0 and stats.nodes == len(solution.trees[0])
+    assert stats.collision_checks > stats.iterations
+
+
+def test_same_seed_same_tree_other_seed_other_tree(hole):
+    trees = [RRT(hole, seed=s).solve(IterationLimit(2000), stop_on_solution=False).trees[0] for s in (4, 4, 5)]
+    np.testing.assert_array_equal(trees[0].nodes, trees[1].nodes)
+    np.testing.assert_array_equal(trees[0].parents, trees[1].parents)
+    assert len(trees[0]) != len(trees[2]) or not np.array_equal(trees[0].nodes, trees[2].nodes)
+
+
+def test_step_interface_and_interrupt(hole):
+    planner = RRT(hole, RRTOptions(batch_size=8), seed=0)
+    with pytest.raises(PlanningError, match="start_solve"):
+        planner.step()
+    planner.start_solve()
+    planner.step()
+    assert planner.stats.iterations == 8 and planner.stats.steps == 1
+    # interrupt from another thread: solve returns with the tree built so far
+    planner = RRT(load_problem("hole", {"hole_size": 0.24}), seed=0)
+    timer = threading.Timer(0.3, planner.interrupt)
+    timer.start()
+    solution = planner.solve(TimeLimit(30))
+    timer.join()
+    assert not solution.solved and solution.stats.termination == "stopped"
+    assert solution.stats.time < 10 and len(solution.trees[0]) > 1
+
+
+def test_termination_conditions(hole):
+    with pytest.raises(PlanningError, match="time limit must be > 0"):
+        TimeLimit(0)
+    with pytest.raises(PlanningError, match="time limit must be > 0"):
+        RRT(hole).solve(time_limit=-1)
+    with pytest.raises(PlanningError, match="needs a termination condition"):
+        RRT(hole).solve()
+    solution = RRT(load_problem("hole", {"hole_size": 0.24}), seed=1).solve(IterationLimit(320) | TimeLimit(30))
+    assert solution.stats.iterations == 320 and solution.stats.termination == "iteration limit 320"
+
+
+def test_extension_outcomes_on_a_constructed_case(hole):
+    """From in front of the wall: toward the wall → obstacle; into the wall's face → collision;
+    a short free step → reached; a long free step → advanced."""
+    space, steering = hole.space, StraightSteering(hole.space)
+    q_wall = np.array([-0.12 - hole.security_margin - 0.01, 0.5, 0.5, 0, 0, 0, 1])
+    q_far = np.array([-0.6, 0.5, 0.5, 0, 0, 0, 1])
+    tree = Tree(space, q_wall)
+    tree.add(q_far, 0)
+    samples = np.array(
+        [
+            [0.5, 0.5, 0.5, 0, 0, 0, 1],  # behind the wall: nearest is q_wall, the step hits it
+            [-0.6, 0.5, 0.45, 0, 0, 0, 1],  # 5 cm from q_far: reached
+            [-0.9, -0.5, 0.5, 0, 0, 0, 1],  # 1 m from q_far: advanced by ε
+        ]
+    )
+    samples[0, 0] = -0.05  # the wall's face is at x = -0.05: 1 cm of progress only
+    result = extend(hole, steering, tree, samples, 0.2, q_goal=hole.q_goal)
+    assert list(result.outcome) == [Extension.COLLISION, Extension.REACHED, Extension.ADVANCED]
+    assert tree.collisions[0] == 1 and tree.extensions[0] == 1
+    far = extend(hole, steering, Tree(space, np.array([-0.5, 0.5, 0.5, 0, 0, 0, 1])), np.array([[0.5, 0.5, 0.5, 0, 0, 0, 1]]), 0.6)
+    assert far.outcome[0] == Extension.OBSTACLE
+    new = far.new[0]
+    assert new > 0
+    assert np.isfinite(tree.goal_distance[result.new[1]])
