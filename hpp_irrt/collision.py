@@ -80,6 +80,9 @@ class CollisionChecker:
             for request in gdata.collisionRequests:
                 request.security_margin = self.security_margin
         self.stats = CollisionStats()
+        #: threads used by batched calls (<= n_threads); an interactive session lowers it to
+        #: leave a core to the device loop
+        self.threads = self.n_threads
 
     # -- single configurations -------------------------------------------------------------
     def in_collision(self, q: np.ndarray) -> bool:
@@ -127,7 +130,8 @@ class CollisionChecker:
         if len(Q) == 0:
             return np.zeros(0, dtype=bool)
         start = time.perf_counter()
-        hits = pin.computeCollisionsInParallel(self.n_threads, self.pool, np.asfortranarray(Q.T), True)
+        threads = min(self.threads, self.n_threads)
+        hits = pin.computeCollisionsInParallel(threads, self.pool, np.asfortranarray(Q.T), True)
         self.stats.seconds += time.perf_counter() - start
         self.stats.checks += len(Q)
         self.stats.batch_calls += 1

@@ -7,6 +7,7 @@ after the current step with everything built so far (trees, statistics).
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import threading
 import time
@@ -126,7 +127,7 @@ class Planner(ABC):
         """Package the current state as a :class:`Solution` (callable at any time)."""
         self._update_stats()
         path = None if self._solution is None else Path(self.problem.space, self._solution)
-        return Solution(self._solution is not None, path, self.stats, list(self.trees))
+        return Solution(self._solution is not None, path, dataclasses.replace(self.stats), list(self.trees))
 
     def interrupt(self) -> None:
         """Make a running ``solve`` return after its current step (thread-safe)."""
