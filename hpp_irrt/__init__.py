@@ -12,21 +12,84 @@ True
 
 from .collision import CollisionChecker
 from .configuration_space import ConfigurationSpace
+from .device_loop import DeviceLoopOptions
+from .devices import Device, DeviceError, Dexterity, SimulatedUser, make_device
 from .errors import ConfigurationError, HppIrrtError, ModelError, PlanningError, ProblemError
+from .forces import ForceOptions, Forces
+from .interaction import Feedback, StaticUser, UserState
 from .model import RobotModel, Scene, load_robot, load_scene
 from .optimizers import RandomShortcut, RandomShortcutOptions
 from .path import Path
 from .path_validation import DiscretizedPathValidation, certified_margin
-from .planners import PLANNERS, RRT, Extension, Planner, PlannerStats, RRTConnect, RRTConnectOptions, RRTOptions, Solution
+from .planners import (
+    IRRT,
+    PLANNERS,
+    RRT,
+    Extension,
+    IRRTOptions,
+    Planner,
+    PlannerStats,
+    RRTConnect,
+    RRTConnectOptions,
+    RRTOptions,
+    Solution,
+)
 from .problem import Problem, load_problem, shipped_problems
 from .run import RunRecord, make_planner, plan
+from .sampling import SamplingOptions
+from .session import InteractiveSession, SessionResult, replay
+from .session_record import SessionRecord, SessionRecordError
 from .steering import SteeringMethod, StraightSteering
 from .termination import ExternalStop, IterationLimit, TerminationCondition, TimeLimit
 from .tree import Tree
 
 __version__ = "0.1.0"
 
+# The locomotion stack imports TOPPRA (~0.7 s): loaded on first use.
+_LOCOMOTION = {
+    "Animation": "Animation",
+    "LocomotionController": "LocomotionController",
+    "LocomotionLimits": "LocomotionLimits",
+    "animate": "animate",
+    "path_to_trajectory": "path_to_trajectory",
+    "load_gait_library": "load_or_build",
+}
+
+
+def __getattr__(name: str):
+    if name in _LOCOMOTION:
+        from . import locomotion
+
+        return getattr(locomotion, _LOCOMOTION[name])
+    raise AttributeError(f"module 'hpp_irrt' has no attribute {name!r}")
+
+
 __all__ = [
+    "IRRT",
+    "Animation",
+    "Device",
+    "DeviceError",
+    "DeviceLoopOptions",
+    "Dexterity",
+    "Feedback",
+    "ForceOptions",
+    "Forces",
+    "IRRTOptions",
+    "InteractiveSession",
+    "LocomotionController",
+    "LocomotionLimits",
+    "SamplingOptions",
+    "SessionRecord",
+    "SessionRecordError",
+    "SessionResult",
+    "SimulatedUser",
+    "StaticUser",
+    "UserState",
+    "animate",
+    "load_gait_library",
+    "make_device",
+    "path_to_trajectory",
+    "replay",
     "PLANNERS",
     "RRT",
     "CollisionChecker",
@@ -56,6 +119,7 @@ __all__ = [
     "StraightSteering",
     "TerminationCondition",
     "TimeLimit",
+    "Solution",
     "Tree",
     "certified_margin",
     "load_problem",

@@ -48,7 +48,13 @@ def positive_float(text: str) -> float:
 
 def add_problem_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--problem", required=True, help="shipped problem name or TOML file")
-    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="scene generator parameter (e.g. hole_size=0.3)")
+    parser.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="scene generator parameter (e.g. hole_size=0.3)",
+    )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--time-limit", type=positive_float, default=10.0, help="seconds (> 0)")
     parser.add_argument("--json", help="write the run record (figures and path) to this file")
@@ -85,7 +91,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     from .planners import PLANNERS
 
-    parser = argparse.ArgumentParser(prog="hpp-irrt", description="Interactive motion planning on Pinocchio and Coal")
+    parser = argparse.ArgumentParser(
+        prog="hpp-irrt", description="Interactive motion planning on Pinocchio and Coal"
+    )
     parser.add_argument("-v", "--verbose", action="count", default=0)
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("plan", help="solve a problem with an automatic planner")
@@ -135,7 +143,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(
-        level=logging.WARNING - 10 * min(args.verbose, 2), format="%(levelname)s %(name)s: %(message)s"
+        level=logging.WARNING - 10 * min(args.verbose, 2),
+        format="%(levelname)s %(name)s: %(message)s",
     )
     try:
         return int(args.func(args))

@@ -74,7 +74,11 @@ class CollisionChecker:
         self.n_threads = int(n_threads or os.cpu_count() or 1)
         self.data = self.model.createData()
         self.geometry_data = geometry_model.createData()
-        pool_type = pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager if broadphase else pin.GeometryPool
+        pool_type = (
+            pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager
+            if broadphase
+            else pin.GeometryPool
+        )
         self.pool = pool_type(self.model, geometry_model, self.n_threads)
         for gdata in [self.geometry_data, *self.pool.getGeometryDatas()]:
             for request in gdata.collisionRequests:
@@ -88,7 +92,9 @@ class CollisionChecker:
     def in_collision(self, q: np.ndarray) -> bool:
         """Whether ``q`` is in collision (bounds not checked)."""
         start = time.perf_counter()
-        hit = pin.computeCollisions(self.model, self.data, self.geometry_model, self.geometry_data, q, True)
+        hit = pin.computeCollisions(
+            self.model, self.data, self.geometry_model, self.geometry_data, q, True
+        )
         self.stats.seconds += time.perf_counter() - start
         self.stats.checks += 1
         return bool(hit)
@@ -99,7 +105,9 @@ class CollisionChecker:
 
     def colliding_pairs(self, q: np.ndarray) -> list[tuple[str, str]]:
         """Names of every colliding pair at ``q`` (for error messages and viewers)."""
-        pin.computeCollisions(self.model, self.data, self.geometry_model, self.geometry_data, q, False)
+        pin.computeCollisions(
+            self.model, self.data, self.geometry_model, self.geometry_data, q, False
+        )
         objects = self.geometry_model.geometryObjects
         pairs = []
         for k, pair in enumerate(self.geometry_model.collisionPairs):

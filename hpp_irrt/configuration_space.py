@@ -132,7 +132,9 @@ class ConfigurationSpace:
         lower = np.asarray(lower, dtype=float).copy()
         upper = np.asarray(upper, dtype=float).copy()
         if lower.shape != (self.nq,) or upper.shape != (self.nq,):
-            raise ProblemError(f"bounds must have {self.nq} values, got {lower.shape}, {upper.shape}")
+            raise ProblemError(
+                f"bounds must have {self.nq} values, got {lower.shape}, {upper.shape}"
+            )
         if not rotation_weight > 0 or not np.isfinite(rotation_weight):
             raise ProblemError(f"rotation_weight must be a positive number, got {rotation_weight}")
         self.rotation_weight = float(rotation_weight)
@@ -148,12 +150,16 @@ class ConfigurationSpace:
         for b in self.blocks:
             if b.kind == "vector":
                 self.vector_mask[b.iq : b.iq + b.nq] = True
-                self.vector_weights[b.iq : b.iq + b.nq] = self.rotation_weight if b.rotational else 1.0
+                self.vector_weights[b.iq : b.iq + b.nq] = (
+                    self.rotation_weight if b.rotational else 1.0
+                )
             if b.rotational:
                 self.tangent_weights[b.iv : b.iv + b.nv] = self.rotation_weight
         for i in np.flatnonzero(self.vector_mask):
             if not (np.isfinite(lower[i]) and np.isfinite(upper[i])):
-                raise ProblemError(f"bound of coordinate {i} is not finite: [{lower[i]}, {upper[i]}]")
+                raise ProblemError(
+                    f"bound of coordinate {i} is not finite: [{lower[i]}, {upper[i]}]"
+                )
             if lower[i] > upper[i]:
                 raise ProblemError(
                     f"inverted bounds on coordinate {i}: lower {lower[i]} > upper {upper[i]}"
@@ -209,7 +215,10 @@ class ConfigurationSpace:
             return np.zeros((0, self.nv))
         if m > MAX_BATCH:
             return np.concatenate(
-                [self.differences(Q0[a : a + MAX_BATCH], Q1[a : a + MAX_BATCH]) for a in range(0, m, MAX_BATCH)]
+                [
+                    self.differences(Q0[a : a + MAX_BATCH], Q1[a : a + MAX_BATCH])
+                    for a in range(0, m, MAX_BATCH)
+                ]
             )
         model, neutral = self._batch(m)
         a, b = neutral.copy(), neutral.copy()
@@ -224,7 +233,10 @@ class ConfigurationSpace:
             return np.zeros((0, self.nq))
         if m > MAX_BATCH:
             return np.concatenate(
-                [self.integrates(Q[a : a + MAX_BATCH], V[a : a + MAX_BATCH]) for a in range(0, m, MAX_BATCH)]
+                [
+                    self.integrates(Q[a : a + MAX_BATCH], V[a : a + MAX_BATCH])
+                    for a in range(0, m, MAX_BATCH)
+                ]
             )
         model, neutral = self._batch(m)
         q = neutral.copy()
@@ -312,7 +324,9 @@ class ConfigurationSpace:
         """
         q = np.asarray(q, dtype=float).ravel()
         if q.shape != (self.nq,):
-            raise ConfigurationError(f"{what}: expected {self.nq} values, got {q.size}: {q.tolist()}")
+            raise ConfigurationError(
+                f"{what}: expected {self.nq} values, got {q.size}: {q.tolist()}"
+            )
         if not np.all(np.isfinite(q)):
             raise ConfigurationError(f"{what}: contains NaN or inf: {q.tolist()}")
         for b in self._so3 + self._so2:

@@ -78,7 +78,9 @@ class DeviceLoopOptions:
 
 
 # Layout of the shared block (float64): header, then q, q_before, fa.
-_SEQ, _T, _ACTIVITY, _CONNECTED, _STALE, _SAMPLES, _REJECTED, _TICKS, _STOP, _FA_SEQ, _STARTED = range(11)
+_SEQ, _T, _ACTIVITY, _CONNECTED, _STALE, _SAMPLES, _REJECTED, _TICKS, _STOP, _FA_SEQ, _STARTED = (
+    range(11)
+)
 _HEADER = 12
 
 
@@ -102,7 +104,9 @@ class SharedState:
         return slice(_HEADER + 2 * self.nq, _HEADER + 2 * self.nq + self.nv)
 
     # writer side: the device loop
-    def write_user(self, t: float, q: np.ndarray, q_before: np.ndarray, activity: float, stale: bool) -> None:
+    def write_user(
+        self, t: float, q: np.ndarray, q_before: np.ndarray, activity: float, stale: bool
+    ) -> None:
         b = self.block
         b[_SEQ] += 1.0  # odd: writing
         b[_T], b[_ACTIVITY], b[_STALE] = t, activity, float(stale)
@@ -121,7 +125,11 @@ class SharedState:
             q, q_before = b[self._q()].copy(), b[self._q_before()].copy()
             connected = bool(b[_CONNECTED])
             if b[_SEQ] == seq:
-                return (float(t), q, q_before, float(activity), bool(stale), connected) if started else None
+                return (
+                    (float(t), q, q_before, float(activity), bool(stale), connected)
+                    if started
+                    else None
+                )
         return None
 
     def write_force(self, fa: np.ndarray) -> None:
@@ -221,7 +229,11 @@ class _Filter:
             self.history.popleft()
         t_before, q_before = self.history[0]
         span = t - t_before
-        if span > 0 and self.space.distance(q_before, q) / max(span, self.options.horizon) > self.options.idle_speed:
+        if (
+            span > 0
+            and self.space.distance(q_before, q) / max(span, self.options.horizon)
+            > self.options.idle_speed
+        ):
             self.last_motion = t
         self.last_accepted_t = t
         self.stale = False
@@ -233,7 +245,9 @@ class _Filter:
         return float(np.clip(1.0 - (t - self.last_motion) / self.options.idle_timeout, 0.0, 1.0))
 
 
-def run_device_loop(device: Device, space: ConfigurationSpace, shared: SharedState, options: DeviceLoopOptions, out) -> None:
+def run_device_loop(
+    device: Device, space: ConfigurationSpace, shared: SharedState, options: DeviceLoopOptions, out
+) -> None:
     """The loop body (see the module docstring); sends its :class:`DeviceLog` to ``out``."""
     record = DeviceLog()
     filt = _Filter(space, options)
@@ -257,7 +271,9 @@ def run_device_loop(device: Device, space: ConfigurationSpace, shared: SharedSta
             if sample is not None:
                 reason = filt.verdict(sample.q)
                 record.t.append(float(sample.t))
-                record.q.append(np.asarray(sample.q, dtype=float).tolist() if np.size(sample.q) < 64 else [])
+                record.q.append(
+                    np.asarray(sample.q, dtype=float).tolist() if np.size(sample.q) < 64 else []
+                )
                 record.accepted.append(not reason)
                 if reason:
                     record.reasons[reason] = record.reasons.get(reason, 0) + 1
@@ -265,7 +281,11 @@ def run_device_loop(device: Device, space: ConfigurationSpace, shared: SharedSta
                 else:
                     q, q_before = filt.accept(float(sample.t), sample.q)
                     shared.set(_SAMPLES, shared.counter(_SAMPLES) + 1)
-            if q is not None and not filt.stale and t - filt.last_accepted_t > options.stale_timeout:
+            if (
+                q is not None
+                and not filt.stale
+                and t - filt.last_accepted_t > options.stale_timeout
+            ):
                 filt.stale = True
                 record.stale_episodes += 1
             if q is not None:
@@ -300,10 +320,14 @@ def run_device_loop(device: Device, space: ConfigurationSpace, shared: SharedSta
 class DeviceLoop:
     """Runs :func:`run_device_loop` in a process (or a thread) until :meth:`stop`."""
 
-    def __init__(self, device: Device, space: ConfigurationSpace, options: DeviceLoopOptions | None = None) -> None:
+    def __init__(
+        self, device: Device, space: ConfigurationSpace, options: DeviceLoopOptions | None = None
+    ) -> None:
         self.device, self.space = device, space
         self.options = options or DeviceLoopOptions()
-        self.process = self.options.process if self.options.process is not None else not device.in_process
+        self.process = (
+            self.options.process if self.options.process is not None else not device.in_process
+        )
         self.shared = SharedState(space.nq, space.nv, self.process)
         self._worker: mp.process.BaseProcess | threading.Thread | None = None
         self._pipe = None
@@ -356,7 +380,9 @@ class DeviceLoop:
         else:
             worker.join(timeout)
         self._worker = None
-        return self._log or DeviceLog(error="the device loop did not report (hung or killed)", disconnected=True)
+        return self._log or DeviceLog(
+            error="the device loop did not report (hung or killed)", disconnected=True
+        )
 
     @property
     def ticks(self) -> int:

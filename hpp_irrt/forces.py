@@ -69,13 +69,17 @@ class Forces:
     fr: np.ndarray
 
 
-def label_weights(collisions: np.ndarray, goal_distance: np.ndarray, goal_epsilon: float) -> np.ndarray:
+def label_weights(
+    collisions: np.ndarray, goal_distance: np.ndarray, goal_epsilon: float
+) -> np.ndarray:
     """``wᵢ = 1 / ((1 + cᵢ)·(ε_d + dᵢ))``; infinite distances (no goal) count as 0."""
     d = np.where(np.isfinite(goal_distance), goal_distance, 0.0)
     return 1.0 / ((1.0 + np.asarray(collisions, dtype=float)) * (goal_epsilon + d))
 
 
-def centre_of_mass(space: ConfigurationSpace, q_user: np.ndarray, Q: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def centre_of_mass(
+    space: ConfigurationSpace, q_user: np.ndarray, Q: np.ndarray, weights: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Weighted centre of mass of configurations ``Q`` in the tangent space at ``q_user``.
 
     Returns ``(com, v)`` with ``v = com ⊖ q_user``.

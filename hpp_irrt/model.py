@@ -82,7 +82,9 @@ def check_urdf(urdf: Path, package_dirs: list[str]) -> ET.Element:
         root = ET.parse(urdf).getroot()
     except ET.ParseError as exc:
         line, column = exc.position
-        raise ModelError(f"{urdf}: malformed URDF (XML error at line {line}, column {column}): {exc}") from exc
+        raise ModelError(
+            f"{urdf}: malformed URDF (XML error at line {line}, column {column}): {exc}"
+        ) from exc
     if root.tag != "robot":
         raise ModelError(f"{urdf}: malformed URDF: root element is <{root.tag}>, expected <robot>")
     if root.find("link") is None:
@@ -160,7 +162,9 @@ def load_robot(
     check_urdf(urdf, dirs)
     try:
         model = pin.buildModelFromUrdf(str(urdf), joint)
-        collision = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.COLLISION, package_dirs=dirs)
+        collision = pin.buildGeomFromUrdf(
+            model, str(urdf), pin.GeometryType.COLLISION, package_dirs=dirs
+        )
         visual = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.VISUAL, package_dirs=dirs)
     except (ValueError, RuntimeError) as exc:
         raise ModelError(f"{urdf}: Pinocchio could not build the model: {exc}") from exc
@@ -225,7 +229,9 @@ def build_collision_model(robot: RobotModel, scene: Scene) -> pin.GeometryModel:
     are added too (self-collision), adjacent bodies being allowed to touch.
     """
     geom = pin.GeometryModel()
-    robot_ids = [geom.addGeometryObject(pin.GeometryObject(o)) for o in robot.collision_model.geometryObjects]
+    robot_ids = [
+        geom.addGeometryObject(pin.GeometryObject(o)) for o in robot.collision_model.geometryObjects
+    ]
     obstacle_ids = [geom.addGeometryObject(pin.GeometryObject(o)) for o in scene.collision_objects]
     for r in robot_ids:
         for o in obstacle_ids:

@@ -19,7 +19,9 @@ class Path:
     def __init__(self, space: ConfigurationSpace, waypoints: np.ndarray) -> None:
         waypoints = np.atleast_2d(np.asarray(waypoints, dtype=float))
         if waypoints.shape[1] != space.nq or len(waypoints) == 0:
-            raise ValueError(f"waypoints must have shape (N >= 1, {space.nq}), got {waypoints.shape}")
+            raise ValueError(
+                f"waypoints must have shape (N >= 1, {space.nq}), got {waypoints.shape}"
+            )
         self.space = space
         self.waypoints = waypoints
         self._tangents = space.differences(waypoints[:-1], waypoints[1:])
@@ -39,7 +41,9 @@ class Path:
         if len(self) == 1:
             return k, np.zeros_like(s)
         lengths = self.segment_lengths[k]
-        u = np.where(lengths > 0, (s - self.cumulative[k]) / np.where(lengths > 0, lengths, 1.0), 0.0)
+        u = np.where(
+            lengths > 0, (s - self.cumulative[k]) / np.where(lengths > 0, lengths, 1.0), 0.0
+        )
         return k, np.clip(u, 0.0, 1.0)
 
     def eval_many(self, s: np.ndarray) -> np.ndarray:
@@ -55,7 +59,7 @@ class Path:
         return self.eval_many(np.array([s]))[0]
 
     def derivative(self, s: float) -> np.ndarray:
-        """``dq/ds`` at ``s`` as a tangent vector (unit weighted norm on non-degenerate segments)."""
+        """``dq/ds`` at ``s``: a tangent vector of unit weighted norm (zero on a point path)."""
         if len(self) == 1:
             return np.zeros(self.space.nv)
         k, _ = self._locate(np.array([s]))
@@ -79,7 +83,9 @@ class Path:
             n = max(1, int(np.ceil(length / step)))
             u = np.arange(1, n + 1) / n
             chunks.append(
-                self.space.integrates(np.repeat(self.waypoints[k : k + 1], n, 0), u[:, None] * self._tangents[k])
+                self.space.integrates(
+                    np.repeat(self.waypoints[k : k + 1], n, 0), u[:, None] * self._tangents[k]
+                )
             )
         return np.concatenate(chunks)
 

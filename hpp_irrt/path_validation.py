@@ -57,7 +57,11 @@ class DiscretizedPathValidation:
     """
 
     def __init__(
-        self, space: ConfigurationSpace, checker: CollisionChecker, resolution: float, chunk: int = 32
+        self,
+        space: ConfigurationSpace,
+        checker: CollisionChecker,
+        resolution: float,
+        chunk: int = 32,
     ) -> None:
         if not resolution > 0:
             raise ValueError(f"resolution must be > 0, got {resolution}")

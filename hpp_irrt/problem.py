@@ -121,7 +121,9 @@ class Problem:
         self.q_start = self.check_query(start, "start")
         self.q_goal = None if goal is None else self.check_query(goal, "goal")
         self.guide = None if guide is None else self._check_waypoints(guide, "guide")
-        self.reference = None if reference is None else self._check_waypoints(reference, "reference")
+        self.reference = (
+            None if reference is None else self._check_waypoints(reference, "reference")
+        )
         self.checker.stats.reset()
 
     @property
@@ -164,12 +166,19 @@ class Problem:
                     f"{clearance.obstacle_geometry}, closer than the security margin "
                     f"{self.security_margin * 1000:.1f} mm (lower `resolution` to reduce it)"
                 )
-            raise ConfigurationError(f"{self.name}: {what} configuration {q.tolist()} is in collision: {detail}")
+            raise ConfigurationError(
+                f"{self.name}: {what} configuration {q.tolist()} is in collision: {detail}"
+            )
         return q
 
     def _check_waypoints(self, waypoints, what: str) -> np.ndarray:
         waypoints = np.atleast_2d(np.asarray(waypoints, dtype=float))
-        return np.array([self.space.check(q, f"{self.name}: {what} waypoint {i}") for i, q in enumerate(waypoints)])
+        return np.array(
+            [
+                self.space.check(q, f"{self.name}: {what} waypoint {i}")
+                for i, q in enumerate(waypoints)
+            ]
+        )
 
     def __repr__(self) -> str:
         return (
@@ -209,7 +218,7 @@ def _require(table: dict, key: str, where: str, source: Path) -> Any:
 
 
 def parse_configuration(entry: Any, root_joint: str, nq: int, where: str) -> np.ndarray:
-    """A configuration from a problem-file entry: ``{q}``, ``{xyz, rpy}``, ``{xy, theta}``, ``{xy}``."""
+    """A configuration from a problem-file entry: ``{q}``, ``{xyz, rpy}``, ``{xy, theta}``..."""
     if not isinstance(entry, dict):
         raise ProblemError(f"{where}: expected a table such as {{xyz = [...]}}, got {entry!r}")
     if "q" in entry:
@@ -222,7 +231,9 @@ def parse_configuration(entry: Any, root_joint: str, nq: int, where: str) -> np.
             xyz = np.asarray(entry["xyz"], dtype=float)
             rpy = np.asarray(entry.get("rpy", [0.0, 0.0, 0.0]), dtype=float)
             if xyz.shape != (3,) or rpy.shape != (3,):
-                raise ProblemError(f"{where}: xyz and rpy need 3 values each, got {xyz.tolist()}, {rpy.tolist()}")
+                raise ProblemError(
+                    f"{where}: xyz and rpy need 3 values each, got {xyz.tolist()}, {rpy.tolist()}"
+                )
             return pin.SE3ToXYZQUAT(pin.SE3(pin.rpy.rpyToMatrix(rpy), xyz))
         if root_joint == "planar":
             xy = np.asarray(entry["xy"], dtype=float)
@@ -293,7 +304,9 @@ def load_problem(
     robot_table = _require(data, "robot", "robot", source)
     root_joint = _require(robot_table, "root_joint", "robot", source)
     if root_joint not in ROOT_JOINTS:
-        raise ProblemError(f"{source}: [robot] root_joint {root_joint!r} unknown; known: {', '.join(ROOT_JOINTS)}")
+        raise ProblemError(
+            f"{source}: [robot] root_joint {root_joint!r} unknown; known: {', '.join(ROOT_JOINTS)}"
+        )
     robot = load_robot(resolve(_require(robot_table, "urdf", "robot", source)), root_joint)
     scene_table = data.get("scene", {})
     urdfs = [resolve(u) for u in scene_table.get("urdfs", [])]
@@ -301,7 +314,9 @@ def load_problem(
     if "generator" in scene_table:
         urdfs.append(_generated_scene(scene_table["generator"], scene_parameters, source))
     elif parameters:
-        raise ProblemError(f"{source}: has no [scene] generator, so it takes no parameters {parameters}")
+        raise ProblemError(
+            f"{source}: has no [scene] generator, so it takes no parameters {parameters}"
+        )
     scene = load_scene(urdfs)
     bounds = _require(data, "bounds", "bounds", source)
     nq = robot.nq
@@ -323,7 +338,9 @@ def load_problem(
     for key in ("guide", "reference"):
         if key in data:
             waypoints = _require(data[key], "waypoints", key, source)
-            extras[key] = np.array([configuration(w, f"[{key}] waypoint {i}") for i, w in enumerate(waypoints)])
+            extras[key] = np.array(
+                [configuration(w, f"[{key}] waypoint {i}") for i, w in enumerate(waypoints)]
+            )
     try:
         return Problem(
             robot,

@@ -8,6 +8,7 @@ checkout and a normal ``pip install .`` find them through their import specs.
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import os
 import sys
@@ -76,10 +77,8 @@ def package_dirs() -> list[str]:
     appended, as ROS tools do.
     """
     dirs = [str(robots_dir()), str(scenes_dir())]
-    try:
+    with contextlib.suppress(ModelError):  # without example-robot-data, only our files
         dirs.insert(0, str(cmeel_share_dir()))
-    except ModelError:
-        pass
     dirs += [p for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
     return dirs
 

@@ -77,7 +77,9 @@ def make_planner(name: str, problem: Problem, seed: int = 0, options: Any = None
     try:
         cls = PLANNERS[name]
     except KeyError:
-        raise ValueError(f"unknown planner {name!r}; known planners: {', '.join(sorted(PLANNERS))}") from None
+        raise ValueError(
+            f"unknown planner {name!r}; known planners: {', '.join(sorted(PLANNERS))}"
+        ) from None
     return cls(problem, options, seed)
 
 

@@ -43,7 +43,9 @@ class SamplingOptions:
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.uniform_fraction <= 1.0:
-            raise ValueError(f"uniform_fraction (beta) must be in [0, 1], got {self.uniform_fraction}")
+            raise ValueError(
+                f"uniform_fraction (beta) must be in [0, 1], got {self.uniform_fraction}"
+            )
         if not self.sigma > 0:
             raise ValueError(f"sigma must be > 0, got {self.sigma}")
         if self.stretch < 0 or self.gain < 0:

@@ -148,7 +148,10 @@ class InteractiveSession:
         loop.start()
         try:
             if not loop.wait_started():
-                log.warning("no sample from device %r yet: the planner starts as plain RRT", self.device.name)
+                log.warning(
+                    "no sample from device %r yet: the planner starts as plain RRT",
+                    self.device.name,
+                )
             solution = self._plan(planner, conditions, stop_on_solution)
         finally:
             device_log = loop.stop()
@@ -161,13 +164,21 @@ class InteractiveSession:
             path = RandomShortcut(self.problem, seed=self.seed).optimize(path)
             spent = time.perf_counter() - start
         record = SessionRecord.from_run(
-            self.problem, planner, solution, self.options, self.device, device_log, source.disconnected_at_step
+            self.problem,
+            planner,
+            solution,
+            self.options,
+            self.device,
+            device_log,
+            source.disconnected_at_step,
         )
         if self.viewer is not None:
             self._final_view(planner, solution, path)
         return SessionResult(solution, path, record, device_log, planner, spent)
 
-    def _plan(self, planner: IRRT, conditions: list[TerminationCondition], stop_on_solution: bool) -> Solution:
+    def _plan(
+        self, planner: IRRT, conditions: list[TerminationCondition], stop_on_solution: bool
+    ) -> Solution:
         from .termination import AnyOf
 
         condition = AnyOf(*conditions)
@@ -230,7 +241,11 @@ def show_forces(viewer, problem: Problem, forces, scale: float = 1.0) -> None:
     drawn by their translation part (the world-frame Δp of the tangent vectors)."""
     origin = viewer.positions(forces.q_user)[0]
     dims = 3 if problem.root_joint == "freeflyer" else 2
-    for name, vector, color in (("Fa", forces.fa, 0xDD2222), ("Fu", forces.fu, 0x22AA22), ("Fr", forces.fr, 0x2255DD)):
+    for name, vector, color in (
+        ("Fa", forces.fa, 0xDD2222),
+        ("Fu", forces.fu, 0x22AA22),
+        ("Fr", forces.fr, 0x2255DD),
+    ):
         arrow = np.zeros(3)
         arrow[:dims] = scale * np.asarray(vector)[:dims]
         viewer.show_arrow(name, origin, arrow, color)
@@ -242,7 +257,9 @@ def replay(record: SessionRecord, problem: Problem | None = None) -> tuple[Solut
 
     problem = problem or record.load_problem()
     record.check_problem(problem)
-    planner = IRRT(problem, record.planner_options(), record.seed, user=ReplayedUser(record.events()))
+    planner = IRRT(
+        problem, record.planner_options(), record.seed, user=ReplayedUser(record.events())
+    )
     planner.start_solve()
     solved = False
     for _ in range(record.steps):
@@ -252,4 +269,11 @@ def replay(record: SessionRecord, problem: Problem | None = None) -> tuple[Solut
     return solution, planner, tree_digest(planner.trees[0]) == record.tree_digest
 
 
-__all__ = ["InteractiveSession", "SessionResult", "SharedUserSource", "replay", "show_forces", "user_path"]
+__all__ = [
+    "InteractiveSession",
+    "SessionResult",
+    "SharedUserSource",
+    "replay",
+    "show_forces",
+    "user_path",
+]

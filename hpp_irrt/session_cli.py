@@ -1,4 +1,4 @@
-"""``hpp-irrt interactive`` (a session with a device or a simulated user) and ``hpp-irrt replay``."""
+"""``hpp-irrt interactive`` (IRRT with a device or a simulated user) and ``hpp-irrt replay``."""
 
 from __future__ import annotations
 
@@ -32,12 +32,21 @@ def _cmd_interactive(args: argparse.Namespace) -> int:
         session = InteractiveSession(problem, device, seed=args.seed, viewer=viewer)
         result = session.run(time_limit=args.time_limit)
         extra = {"device": args.device, "dexterity": args.dexterity, **result.device_stats}
-        extra["outcomes"] = dict(zip(("collision", "obstacle", "advanced", "reached"), result.planner.outcomes.tolist(), strict=True))
-        run = record(problem, result.planner, result.solution, result.path, result.shortcut_time, extra)
+        extra["outcomes"] = dict(
+            zip(
+                ("collision", "obstacle", "advanced", "reached"),
+                result.planner.outcomes.tolist(),
+                strict=True,
+            )
+        )
+        run = record(
+            problem, result.planner, result.solution, result.path, result.shortcut_time, extra
+        )
         _out(run.summary())
         stats = result.device_stats
         _out(
-            f"device {args.device} ({args.dexterity})  samples {stats['samples']}  rejected {stats['rejected']}  "
+            f"device {args.device} ({args.dexterity})  samples {stats['samples']}  "
+            f"rejected {stats['rejected']}  "
             f"loop rate {stats['loop_rate_hz']:.0f} Hz  p99 period {stats['period_p99_ms']:.2f} ms"
             + ("  DISCONNECTED" if stats["disconnected"] else "")
         )
@@ -66,7 +75,8 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     solution, planner, same = replay(record)
     st = solution.stats
     _out(
-        f"replayed {record.steps} steps of {record.planner} (seed {record.seed}) on {record.problem['name']}: "
+        f"replayed {record.steps} steps of {record.planner} (seed {record.seed}) "
+        f"on {record.problem['name']}: "
         f"solved {solution.solved}  nodes {st.nodes}  collision checks {st.collision_checks}"
     )
     _out(f"same tree as recorded: {same}")
@@ -76,9 +86,15 @@ def _cmd_replay(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("interactive", help="plan with IRRT guided by a device or a simulated user")
     add_problem_arguments(p)
-    p.add_argument("--device", default="simulated", help="simulated, keyboard, gamepad, spacemouse, replay, haptic")
+    p.add_argument(
+        "--device",
+        default="simulated",
+        help="simulated, keyboard, gamepad, spacemouse, replay, haptic",
+    )
     p.add_argument("--dexterity", default="medium", help="simulated user: novice, medium or expert")
-    p.add_argument("--record", help="save the session (device samples, events, seed, options) for replay")
+    p.add_argument(
+        "--record", help="save the session (device samples, events, seed, options) for replay"
+    )
     p.add_argument("--replay-device", help="with --device replay: the .npz device log to play")
     p.add_argument("--live", action="store_true", help="print the meshcat URL and update it live")
     p.set_defaults(func=_cmd_interactive)

@@ -88,7 +88,9 @@ class SessionRecord:
     path: list[list[float]] = field(default_factory=list)
 
     @classmethod
-    def from_run(cls, problem, planner, solution, options, device, device_log, disconnected_at_step) -> SessionRecord:
+    def from_run(
+        cls, problem, planner, solution, options, device, device_log, disconnected_at_step
+    ) -> SessionRecord:
         solution_path = solution.path
         return cls(
             problem=problem_fingerprint(problem),
@@ -135,31 +137,53 @@ class SessionRecord:
         try:
             data = json.loads(file.read_text())
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise SessionRecordError(f"{file}: truncated or corrupt session record ({exc})") from exc
+            raise SessionRecordError(
+                f"{file}: truncated or corrupt session record ({exc})"
+            ) from exc
         if not isinstance(data, dict):
             raise SessionRecordError(f"{file}: not a session record (a JSON object is expected)")
         if data.get("version") != FORMAT_VERSION:
-            raise SessionRecordError(f"{file}: format version {data.get('version')!r}, this hpp-irrt reads {FORMAT_VERSION}")
+            raise SessionRecordError(
+                f"{file}: format version {data.get('version')!r}, "
+                f"this hpp-irrt reads {FORMAT_VERSION}"
+            )
         names = {f.name for f in dataclasses.fields(cls)}
-        required = {f.name for f in dataclasses.fields(cls) if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING}
+        required = {
+            f.name
+            for f in dataclasses.fields(cls)
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+        }
         missing = sorted(required - data.keys())
         if missing:
-            raise SessionRecordError(f"{file}: truncated session record: missing {', '.join(missing)}")
+            raise SessionRecordError(
+                f"{file}: truncated session record: missing {', '.join(missing)}"
+            )
         record = cls(**{k: v for k, v in data.items() if k in names})
         steps = [e.get("step") for e in record.event_list]
         if any(s is None or s >= record.steps for s in steps):
-            raise SessionRecordError(f"{file}: corrupt session record: events beyond its {record.steps} steps")
+            raise SessionRecordError(
+                f"{file}: corrupt session record: events beyond its {record.steps} steps"
+            )
         return record
 
     def load_problem(self) -> Problem:
         """The problem the session ran on (from its file, with its scene parameters)."""
         source = self.problem_file or self.problem["name"]
-        return load_problem(source, self.problem.get("parameters") or None, resolution=self.problem["resolution"], extend_step=self.problem["extend_step"])
+        return load_problem(
+            source,
+            self.problem.get("parameters") or None,
+            resolution=self.problem["resolution"],
+            extend_step=self.problem["extend_step"],
+        )
 
     def check_problem(self, problem: Problem) -> None:
         """Raise if ``problem`` is not the one the session was recorded on."""
         now = problem_fingerprint(problem)
         diff = [k for k in self.problem if now.get(k) != self.problem[k]]
         if diff:
-            detail = ", ".join(f"{k}: recorded {self.problem[k]!r}, given {now.get(k)!r}" for k in diff)
-            raise SessionRecordError(f"session recorded on problem {self.problem['name']!r}, not this one ({detail})")
+            detail = ", ".join(
+                f"{k}: recorded {self.problem[k]!r}, given {now.get(k)!r}" for k in diff
+            )
+            raise SessionRecordError(
+                f"session recorded on problem {self.problem['name']!r}, not this one ({detail})"
+            )

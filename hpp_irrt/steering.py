@@ -23,7 +23,9 @@ class SteeringMethod(ABC):
         self.space = space
 
     @abstractmethod
-    def extend(self, Q_from: np.ndarray, Q_to: np.ndarray, max_length: float) -> tuple[np.ndarray, np.ndarray]:
+    def extend(
+        self, Q_from: np.ndarray, Q_to: np.ndarray, max_length: float
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Targets at most ``max_length`` along the local path from each ``Q_from`` to ``Q_to``.
 
         Returns ``(Q_target, reached)``: the targets (K, nq) and whether each is ``Q_to``.

@@ -20,7 +20,7 @@ if TYPE_CHECKING:
 class TerminationCondition(ABC):
     """Decides, between two planner steps, whether ``solve`` must stop."""
 
-    def start(self) -> None:
+    def start(self) -> None:  # noqa: B027 - optional hook
         """Called once when ``solve`` starts (clocks start here)."""
 
     @abstractmethod
@@ -37,7 +37,11 @@ class AnyOf(TerminationCondition):
     """Stops when any of its conditions does; ``reason()`` names the one that did."""
 
     def __init__(self, *conditions: TerminationCondition) -> None:
-        self.conditions = [c for cond in conditions for c in (cond.conditions if isinstance(cond, AnyOf) else [cond])]
+        self.conditions = [
+            c
+            for cond in conditions
+            for c in (cond.conditions if isinstance(cond, AnyOf) else [cond])
+        ]
         self._fired: TerminationCondition | None = None
 
     def start(self) -> None:

@@ -52,7 +52,14 @@ class Tree:
             return
         while capacity < needed:
             capacity *= 2
-        for name in ("_nodes", "_parents", "collisions", "extensions", "goal_distance", "iteration"):
+        for name in (
+            "_nodes",
+            "_parents",
+            "collisions",
+            "extensions",
+            "goal_distance",
+            "iteration",
+        ):
             old = getattr(self, name)
             fill = np.inf if name == "goal_distance" else 0
             new = np.full((capacity, *old.shape[1:]), fill, dtype=old.dtype)

@@ -37,7 +37,9 @@ def hole(tmp_path: Path) -> Problem:
     return hole_problem(tmp_path)
 
 
-def assert_path_collision_free(problem: Problem, waypoints: np.ndarray, finer: int = FINER, ends: bool = True) -> None:
+def assert_path_collision_free(
+    problem: Problem, waypoints: np.ndarray, finer: int = FINER, ends: bool = True
+) -> None:
     """Re-check a path at ``resolution / finer`` with no security margin (and that it joins
     the problem's start and goal when ``ends``)."""
     from hpp_irrt.path import Path as CPath

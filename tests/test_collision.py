@@ -13,7 +13,9 @@ def direct_coal(problem, q):
     for pair in geom.collisionPairs:
         a, b = geom.geometryObjects[pair.first], geom.geometryObjects[pair.second]
         request, result = coal.CollisionRequest(), coal.CollisionResult()
-        if coal.collide(a.geometry, gdata.oMg[pair.first], b.geometry, gdata.oMg[pair.second], request, result):
+        if coal.collide(
+            a.geometry, gdata.oMg[pair.first], b.geometry, gdata.oMg[pair.second], request, result
+        ):
             return True
     return False
 

@@ -51,9 +51,11 @@ def test_batched_lie_operations_equal_single_calls(kind):
     rng = np.random.default_rng(2)
     Q0, Q1 = space.sample(rng, 100), space.sample(rng, 100)
     t = rng.uniform(0, 1, 100)
-    I = space.interpolates(Q0, Q1, t)
+    interpolated = space.interpolates(Q0, Q1, t)
     for k in range(100):
-        np.testing.assert_allclose(I[k], pin.interpolate(space._steer, Q0[k], Q1[k], t[k]), atol=1e-12)
+        np.testing.assert_allclose(
+            interpolated[k], pin.interpolate(space._steer, Q0[k], Q1[k], t[k]), atol=1e-12
+        )
     V = space.differences(Q0, Q1)
     back = space.integrates(Q0, V)
     assert max(space.distance(a, b) for a, b in zip(back, Q1, strict=True)) < 1e-9
@@ -65,7 +67,9 @@ def test_freeflyer_straight_line_translates_linearly_and_rotates_about_fixed_axi
     q1 = pin.SE3ToXYZQUAT(pin.SE3(pin.rpy.rpyToMatrix(0, 0, 1.2), np.array([1.0, 0.0, 0.0])))
     mid = space.interpolate(q0, q1, 0.5)
     np.testing.assert_allclose(mid[:3], [0.5, 0, 0], atol=1e-12)
-    np.testing.assert_allclose(pin.XYZQUATToSE3(mid).rotation, pin.rpy.rpyToMatrix(0, 0, 0.6), atol=1e-12)
+    np.testing.assert_allclose(
+        pin.XYZQUATToSE3(mid).rotation, pin.rpy.rpyToMatrix(0, 0, 0.6), atol=1e-12
+    )
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -75,7 +79,9 @@ def test_samples_inside_bounds_and_on_the_group(kind):
     assert space.within_bounds(Q).all()
     for b in space.blocks:
         if b.kind in ("so3", "so2"):
-            np.testing.assert_allclose(np.linalg.norm(Q[:, b.iq : b.iq + b.nq], axis=1), 1.0, atol=1e-12)
+            np.testing.assert_allclose(
+                np.linalg.norm(Q[:, b.iq : b.iq + b.nq], axis=1), 1.0, atol=1e-12
+            )
     same = space.sample(np.random.default_rng(3), 500)
     np.testing.assert_array_equal(Q, same)
 

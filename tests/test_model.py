@@ -8,7 +8,9 @@ from hpp_irrt.resources import robots_dir
 CUBE = robots_dir() / "cube" / "cube.urdf"
 
 
-@pytest.mark.parametrize(("root_joint", "nq", "nv"), [("freeflyer", 7, 6), ("planar", 4, 3), ("translation2d", 2, 2)])
+@pytest.mark.parametrize(
+    ("root_joint", "nq", "nv"), [("freeflyer", 7, 6), ("planar", 4, 3), ("translation2d", 2, 2)]
+)
 def test_dimensions_per_root_joint(root_joint, nq, nv):
     robot = load_robot(CUBE, root_joint)
     assert (robot.nq, robot.nv) == (nq, nv)
@@ -38,7 +40,9 @@ def test_missing_mesh_names_link_and_mesh(tmp_path):
         '<robot name="m"><link name="body"><collision><geometry>'
         '<mesh filename="meshes/missing.stl"/></geometry></collision></link></robot>'
     )
-    with pytest.raises(ModelError, match=r"link 'body' \(collision\): mesh file 'meshes/missing.stl' not found"):
+    with pytest.raises(
+        ModelError, match=r"link 'body' \(collision\): mesh file 'meshes/missing.stl' not found"
+    ):
         load_robot(urdf, "freeflyer")
 
 
@@ -59,9 +63,12 @@ def test_scene_objects_are_world_fixed_and_paired(tmp_path):
     urdf.write_text(
         '<robot name="s"><link name="root"/>'
         '<link name="a"><collision><geometry><box size="1 1 1"/></geometry></collision></link>'
-        '<joint name="ja" type="fixed"><parent link="root"/><child link="a"/><origin xyz="1 2 3"/></joint>'
-        '<link name="b"><collision><origin xyz="0 0 1"/><geometry><sphere radius="0.1"/></geometry></collision></link>'
-        '<joint name="jb" type="fixed"><parent link="a"/><child link="b"/><origin xyz="0 1 0"/></joint>'
+        '<joint name="ja" type="fixed"><parent link="root"/><child link="a"/>'
+        '<origin xyz="1 2 3"/></joint>'
+        '<link name="b"><collision><origin xyz="0 0 1"/><geometry><sphere radius="0.1"/>'
+        "</geometry></collision></link>"
+        '<joint name="jb" type="fixed"><parent link="a"/><child link="b"/>'
+        '<origin xyz="0 1 0"/></joint>'
         "</robot>"
     )
     scene = load_scene([urdf])

@@ -17,10 +17,16 @@ def test_longest_valid_prefix_matches_dense_scan(hole):
     for k in range(len(Q0)):
         n = int(np.ceil(result.length[k] / 0.01))
         t = np.arange(1, n + 1) / n
-        hits = checker.collisions(hole.space.interpolates(np.repeat(Q0[k : k + 1], n, 0), np.repeat(Q1[k : k + 1], n, 0), t))
+        hits = checker.collisions(
+            hole.space.interpolates(
+                np.repeat(Q0[k : k + 1], n, 0), np.repeat(Q1[k : k + 1], n, 0), t
+            )
+        )
         first = int(np.argmax(hits)) if hits.any() else n
         assert result.t[k] == pytest.approx(first / n)
-        np.testing.assert_allclose(result.q[k], hole.space.interpolate(Q0[k], Q1[k], first / n), atol=1e-9)
+        np.testing.assert_allclose(
+            result.q[k], hole.space.interpolate(Q0[k], Q1[k], first / n), atol=1e-9
+        )
     assert 0 < result.valid.sum() < len(Q0)
 
 

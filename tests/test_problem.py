@@ -66,16 +66,56 @@ def test_user_file_loads(tmp_path):
 @pytest.mark.parametrize(
     ("edit", "error", "match"),
     [
-        (lambda s: s.replace('root_joint = "freeflyer"\n', ""), ProblemError, "missing key 'root_joint' in \\[robot\\]"),
-        (lambda s: s.replace("[goal]\nxyz = [0.7, -0.5, -0.5]", "[goal]\nxyz = [0.7, -0.5]"), ProblemError, "xyz and rpy need 3 values"),
-        (lambda s: s.replace("lower = [-1, -1, -1]", "lower = [-1, -1]"), ProblemError, "bounds.lower must have 3 values"),
-        (lambda s: s.replace("lower = [-1, -1, -1]", "lower = [-1, 2, -1]"), ProblemError, "inverted or empty bounds on axis y"),
-        (lambda s: s.replace("xyz = [-0.7, 0.5, 0.5]", "xyz = [0.0, 0.5, 0.5]"), ConfigurationError, "start configuration .* is in collision: cube_0 collides with"),
-        (lambda s: s.replace("xyz = [0.7, -0.5, -0.5]", "xyz = [1.7, -0.5, -0.5]"), ConfigurationError, "goal: coordinate 0 = 1.7 is out of bounds"),
-        (lambda s: s.replace("xyz = [0.7, -0.5, -0.5]", "q = [0.7, -0.5, -0.5, 0, 0, 0.5, 0.5]"), ConfigurationError, "quaternion .* has norm 0.707107, not 1"),
-        (lambda s: s.replace('root_joint = "freeflyer"', 'root_joint = "ball"'), ProblemError, "root_joint 'ball' unknown"),
-        (lambda s: s.replace('generator = "wall_with_hole"', 'generator = "castle"'), ProblemError, "castle"),
-        (lambda s: s.replace("cube.urdf", "nothere.urdf"), ModelError, "nothere.urdf: no such URDF file"),
+        (
+            lambda s: s.replace('root_joint = "freeflyer"\n', ""),
+            ProblemError,
+            "missing key 'root_joint' in \\[robot\\]",
+        ),
+        (
+            lambda s: s.replace("[goal]\nxyz = [0.7, -0.5, -0.5]", "[goal]\nxyz = [0.7, -0.5]"),
+            ProblemError,
+            "xyz and rpy need 3 values",
+        ),
+        (
+            lambda s: s.replace("lower = [-1, -1, -1]", "lower = [-1, -1]"),
+            ProblemError,
+            "bounds.lower must have 3 values",
+        ),
+        (
+            lambda s: s.replace("lower = [-1, -1, -1]", "lower = [-1, 2, -1]"),
+            ProblemError,
+            "inverted or empty bounds on axis y",
+        ),
+        (
+            lambda s: s.replace("xyz = [-0.7, 0.5, 0.5]", "xyz = [0.0, 0.5, 0.5]"),
+            ConfigurationError,
+            "start configuration .* is in collision: cube_0 collides with",
+        ),
+        (
+            lambda s: s.replace("xyz = [0.7, -0.5, -0.5]", "xyz = [1.7, -0.5, -0.5]"),
+            ConfigurationError,
+            "goal: coordinate 0 = 1.7 is out of bounds",
+        ),
+        (
+            lambda s: s.replace("xyz = [0.7, -0.5, -0.5]", "q = [0.7, -0.5, -0.5, 0, 0, 0.5, 0.5]"),
+            ConfigurationError,
+            "quaternion .* has norm 0.707107, not 1",
+        ),
+        (
+            lambda s: s.replace('root_joint = "freeflyer"', 'root_joint = "ball"'),
+            ProblemError,
+            "root_joint 'ball' unknown",
+        ),
+        (
+            lambda s: s.replace('generator = "wall_with_hole"', 'generator = "castle"'),
+            ProblemError,
+            "castle",
+        ),
+        (
+            lambda s: s.replace("cube.urdf", "nothere.urdf"),
+            ModelError,
+            "nothere.urdf: no such URDF file",
+        ),
         (lambda s: s + "\n[[", ProblemError, "not valid TOML"),
     ],
 )
@@ -92,7 +132,9 @@ def test_near_unit_quaternion_is_normalised(tmp_path):
 
 def test_guide_leaving_the_bounds_is_refused(tmp_path):
     text = BASE + "[guide]\nwaypoints = [{xyz = [-0.7, 0.5, 0.5]}, {xyz = [0.0, 0.0, 1.5]}]\n"
-    with pytest.raises(ConfigurationError, match="guide waypoint 1: coordinate 2 = 1.5 is out of bounds"):
+    with pytest.raises(
+        ConfigurationError, match="guide waypoint 1: coordinate 2 = 1.5 is out of bounds"
+    ):
         load_problem(write(tmp_path, text))
 
 

@@ -38,7 +38,9 @@ class RandomShortcutOptions:
 class RandomShortcut:
     """Shortens paths by random shortcuts."""
 
-    def __init__(self, problem: Problem, options: RandomShortcutOptions | None = None, seed: int = 0) -> None:
+    def __init__(
+        self, problem: Problem, options: RandomShortcutOptions | None = None, seed: int = 0
+    ) -> None:
         self.problem = problem
         self.options = options or RandomShortcutOptions()
         self.rng = np.random.default_rng(seed)
@@ -60,5 +62,8 @@ class RandomShortcut:
             s0, s1 = s[best]
             before = path.waypoints[path.cumulative < s0]
             after = path.waypoints[path.cumulative > s1]
-            path = Path(self.problem.space, np.concatenate([before, Q0[best : best + 1], Q1[best : best + 1], after]))
+            path = Path(
+                self.problem.space,
+                np.concatenate([before, Q0[best : best + 1], Q1[best : best + 1], after]),
+            )
         return path

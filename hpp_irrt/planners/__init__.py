@@ -13,4 +13,16 @@ from .rrt_connect import RRTConnect, RRTConnectOptions
 
 PLANNERS: dict[str, type[Planner]] = {"rrt": RRT, "rrtconnect": RRTConnect, "irrt": IRRT}
 
-__all__ = ["IRRT", "IRRTOptions", "PLANNERS", "RRT", "Extension", "Planner", "PlannerStats", "RRTConnect", "RRTConnectOptions", "RRTOptions", "Solution"]
+__all__ = [
+    "IRRT",
+    "IRRTOptions",
+    "PLANNERS",
+    "RRT",
+    "Extension",
+    "Planner",
+    "PlannerStats",
+    "RRTConnect",
+    "RRTConnectOptions",
+    "RRTOptions",
+    "Solution",
+]

@@ -127,7 +127,9 @@ class Planner(ABC):
         """Package the current state as a :class:`Solution` (callable at any time)."""
         self._update_stats()
         path = None if self._solution is None else Path(self.problem.space, self._solution)
-        return Solution(self._solution is not None, path, dataclasses.replace(self.stats), list(self.trees))
+        return Solution(
+            self._solution is not None, path, dataclasses.replace(self.stats), list(self.trees)
+        )
 
     def interrupt(self) -> None:
         """Make a running ``solve`` return after its current step (thread-safe)."""
@@ -144,7 +146,9 @@ class Planner(ABC):
         if time_limit is not None:
             conditions.append(TimeLimit(time_limit))
         if not conditions:
-            raise PlanningError(f"{self.name}: solve() needs a termination condition or a time limit")
+            raise PlanningError(
+                f"{self.name}: solve() needs a termination condition or a time limit"
+            )
         stop = ExternalStop()
         stop.event = self._stop
         condition = AnyOf(*conditions, stop)

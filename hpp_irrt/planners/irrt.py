@@ -57,7 +57,13 @@ class IRRT(RRT):
     name = "irrt"
     Options = IRRTOptions
 
-    def __init__(self, problem, options: IRRTOptions | None = None, seed: int = 0, user: UserSource | None = None) -> None:
+    def __init__(
+        self,
+        problem,
+        options: IRRTOptions | None = None,
+        seed: int = 0,
+        user: UserSource | None = None,
+    ) -> None:
         super().__init__(problem, options, seed)
         self.user = user
         self.events: list[InteractionEvent] = []
@@ -97,7 +103,9 @@ class IRRT(RRT):
         guided = self.rng.random(n) < share
         if guided.any():
             fr = self.forces.fr if self.forces is not None else np.zeros(self.problem.space.nv)
-            Q[guided] = guided_samples(self.problem.space, self.rng, state.q, fr, int(guided.sum()), self.options.sampling)
+            Q[guided] = guided_samples(
+                self.problem.space, self.rng, state.q, fr, int(guided.sum()), self.options.sampling
+            )
         return Q
 
     def _step(self) -> np.ndarray | None:
@@ -107,7 +115,15 @@ class IRRT(RRT):
         tree = self.trees[0]
         n = self.options.batch_size
         self.stats.iterations += n
-        result = extend(self.problem, self.steering, tree, self.sample(n), self.extend_step, self.stats.steps, self.problem.q_goal)
+        result = extend(
+            self.problem,
+            self.steering,
+            tree,
+            self.sample(n),
+            self.extend_step,
+            self.stats.steps,
+            self.problem.q_goal,
+        )
         self.outcomes += np.bincount(result.outcome, minlength=len(Extension))
         if self.forces is not None and self._state is not None and self.user is not None:
             f = self.forces

@@ -50,7 +50,9 @@ class RRT(Planner):
 
     def _initial_trees(self) -> list[Tree]:
         tree = Tree(self.problem.space, self.problem.q_start)
-        tree.goal_distance[0] = self.problem.space.distance(self.problem.q_start, self.problem.q_goal)
+        tree.goal_distance[0] = self.problem.space.distance(
+            self.problem.q_start, self.problem.q_goal
+        )
         return [tree]
 
     def sample(self, n: int) -> np.ndarray:
@@ -63,16 +65,26 @@ class RRT(Planner):
         tree = self.trees[0]
         n = self.options.batch_size
         self.stats.iterations += n
-        result = extend(self.problem, self.steering, tree, self.sample(n), self.extend_step, self.stats.steps, self.problem.q_goal)
+        result = extend(
+            self.problem,
+            self.steering,
+            tree,
+            self.sample(n),
+            self.extend_step,
+            self.stats.steps,
+            self.problem.q_goal,
+        )
         return self.connect_to_goal(tree, result.added)
 
     def connect_to_goal(self, tree: Tree, new: np.ndarray) -> np.ndarray | None:
-        """Try the edge goal ← node for new nodes within ε of the goal; waypoints if one is valid."""
+        """Try the edges to the goal from new nodes within ε of it; waypoints if one is valid."""
         goal = self.problem.q_goal
         close = new[tree.goal_distance[new] <= self.extend_step]
         if close.size == 0:
             return None
-        result = self.problem.path_validation.validate_edges(tree.nodes[close], np.repeat(goal[None, :], close.size, 0))
+        result = self.problem.path_validation.validate_edges(
+            tree.nodes[close], np.repeat(goal[None, :], close.size, 0)
+        )
         valid = np.flatnonzero(result.valid)
         if valid.size == 0:
             return None

@@ -57,7 +57,9 @@ class RRTConnect(Planner):
         tree_a, tree_b = self.trees[a], self.trees[b]
         n = self.options.batch_size
         self.stats.iterations += n
-        new = extend(self.problem, self.steering, tree_a, space.sample(self.rng, n), eps, self.stats.steps).added
+        new = extend(
+            self.problem, self.steering, tree_a, space.sample(self.rng, n), eps, self.stats.steps
+        ).added
         if new.size == 0:
             return None
         Q_new = tree_a.nodes[new]
@@ -80,10 +82,18 @@ class RRTConnect(Planner):
         Q_near = tree.nodes[near].copy()
         for k in np.flatnonzero(valid_length >= min_progress):
             s = np.arange(eps, valid_length[k], eps)
-            s = np.append(s, valid_length[k]) if valid_length[k] - (s[-1] if s.size else 0) >= min_progress else s
+            s = (
+                np.append(s, valid_length[k])
+                if valid_length[k] - (s[-1] if s.size else 0) >= min_progress
+                else s
+            )
             if s.size == 0:
                 continue
-            points = space.interpolates(np.repeat(Q_near[k : k + 1], s.size, 0), np.repeat(Q_to[k : k + 1], s.size, 0), s / length[k])
+            points = space.interpolates(
+                np.repeat(Q_near[k : k + 1], s.size, 0),
+                np.repeat(Q_to[k : k + 1], s.size, 0),
+                s / length[k],
+            )
             parent = int(near[k])
             for q in points:
                 parent = tree.add(q, parent, self.stats.steps)

@@ -22,7 +22,9 @@ _VIRIDIS = np.array(
 )
 
 
-def colormap(values: np.ndarray, vmin: float | None = None, vmax: float | None = None) -> np.ndarray:
+def colormap(
+    values: np.ndarray, vmin: float | None = None, vmax: float | None = None
+) -> np.ndarray:
     """Viridis colours (N, 3) of ``values``; non-finite values are grey."""
     values = np.asarray(values, dtype=float)
     finite = np.isfinite(values)

@@ -34,14 +34,19 @@ log = logging.getLogger(__name__)
 GREEN, RED, BLUE, ORANGE, GREY = 0x22AA22, 0xDD2222, 0x2255DD, 0xFF8800, 0x777777
 
 
-def _segments(starts: np.ndarray, ends: np.ndarray, colors: np.ndarray | None, color: int, width: float = 2.0):
+def _segments(
+    starts: np.ndarray, ends: np.ndarray, colors: np.ndarray | None, color: int, width: float = 2.0
+):
     points = np.empty((3, 2 * len(starts)), dtype=np.float32)
     points[:, 0::2], points[:, 1::2] = starts.T, ends.T
     if colors is None:
-        return mg.LineSegments(mg.PointsGeometry(points), mg.LineBasicMaterial(color=color, linewidth=width))
+        return mg.LineSegments(
+            mg.PointsGeometry(points), mg.LineBasicMaterial(color=color, linewidth=width)
+        )
     rgb = np.repeat(np.asarray(colors, dtype=np.float32), 2, axis=0).T
     return mg.LineSegments(
-        mg.PointsGeometry(points, color=rgb), mg.LineBasicMaterial(vertexColors=True, linewidth=width)
+        mg.PointsGeometry(points, color=rgb),
+        mg.LineBasicMaterial(vertexColors=True, linewidth=width),
     )
 
 
@@ -91,7 +96,10 @@ class PlanningViewer:
         return np.column_stack([Q[:, 0], Q[:, 1], np.full(len(Q), self.floor_height)])
 
     def _markers(self) -> None:
-        for name, q, color in (("start", self.problem.q_start, BLUE), ("goal", self.problem.q_goal, GREEN)):
+        for name, q, color in (
+            ("start", self.problem.q_start, BLUE),
+            ("goal", self.problem.q_goal, GREEN),
+        ):
             if q is None:
                 continue
             node = self.vis[f"{self.prefix}/markers/{name}"]
@@ -106,7 +114,9 @@ class PlanningViewer:
         target, position = np.asarray(target, dtype=float), np.asarray(position, dtype=float)
         self.vis["/Cameras/default"].set_transform(mt.translation_matrix(target))
         x, y, z = position - target  # three.js camera frame is y up
-        self.vis["/Cameras/default/rotated/<object>"].set_property("position", [float(x), float(z), float(-y)])
+        self.vis["/Cameras/default/rotated/<object>"].set_property(
+            "position", [float(x), float(z), float(-y)]
+        )
 
     # -- robot -----------------------------------------------------------------------------
     def show(self, q: np.ndarray) -> None:
@@ -135,12 +145,16 @@ class PlanningViewer:
             return 0
         child = np.arange(start, len(tree))
         parent = tree.parents[child]
-        segments = _segments(self.positions(tree.nodes[parent]), self.positions(tree.nodes[child]), None, color)
+        segments = _segments(
+            self.positions(tree.nodes[parent]), self.positions(tree.nodes[child]), None, color
+        )
         self.vis[f"{self.prefix}/{name}/chunk{len(sent)}"].set_object(segments)
         sent.append(len(child))
         return len(child)
 
-    def show_tree(self, tree: Tree, name: str = "tree", color_by: str | None = "collisions") -> None:
+    def show_tree(
+        self, tree: Tree, name: str = "tree", color_by: str | None = "collisions"
+    ) -> None:
         """Redraw the whole tree in one geometry, coloured by a label.
 
         ``color_by``: ``"collisions"`` (collisions met extending each node),
@@ -159,16 +173,26 @@ class PlanningViewer:
                 "iteration": tree.iteration,
             }[color_by][: len(tree)]
             colors = colormap(np.log1p(values) if color_by == "collisions" else values)[child]
-        segments = _segments(self.positions(tree.nodes[parent]), self.positions(tree.nodes[child]), colors, GREY)
+        segments = _segments(
+            self.positions(tree.nodes[parent]), self.positions(tree.nodes[child]), colors, GREY
+        )
         self.vis[f"{self.prefix}/{name}/chunk0"].set_object(segments)
 
     # -- paths and forces ------------------------------------------------------------------
-    def show_path(self, path: Path | np.ndarray, name: str = "solution", color: int = ORANGE, step: float = 0.02) -> None:
+    def show_path(
+        self,
+        path: Path | np.ndarray,
+        name: str = "solution",
+        color: int = ORANGE,
+        step: float = 0.02,
+    ) -> None:
         """Draw a path (its root positions every ``step``) as a polyline."""
         Q = path.sample(step) if isinstance(path, Path) else np.atleast_2d(path)
         points = self.positions(Q)
         self.vis[f"{self.prefix}/{name}"].set_object(
-            _segments(points[:-1], points[1:], None, color, width=4.0) if len(points) > 1 else mg.Sphere(0.01)
+            _segments(points[:-1], points[1:], None, color, width=4.0)
+            if len(points) > 1
+            else mg.Sphere(0.01)
         )
 
     def show_user_path(self, Q: np.ndarray, colliding: np.ndarray, name: str = "user") -> None:
@@ -180,9 +204,13 @@ class PlanningViewer:
         bad = colliding[:-1] | colliding[1:]
         colors = np.where(bad[:, None], [[0.87, 0.13, 0.13]], [[0.13, 0.67, 0.13]])
         points = self.positions(Q)
-        self.vis[f"{self.prefix}/{name}"].set_object(_segments(points[:-1], points[1:], colors, GREEN, width=3.0))
+        self.vis[f"{self.prefix}/{name}"].set_object(
+            _segments(points[:-1], points[1:], colors, GREEN, width=3.0)
+        )
 
-    def show_arrow(self, name: str, origin: np.ndarray, vector: np.ndarray, color: int, radius: float = 0.008) -> None:
+    def show_arrow(
+        self, name: str, origin: np.ndarray, vector: np.ndarray, color: int, radius: float = 0.008
+    ) -> None:
         """An arrow (cylinder + cone, one transform) from ``origin`` along ``vector`` (3-D)."""
         node = self.vis[f"{self.prefix}/arrows/{name}"]
         vector = np.asarray(vector, dtype=float)
@@ -195,7 +223,9 @@ class PlanningViewer:
         # meshcat cylinders are along y: rotate y onto the arrow direction
         node["shaft"].set_object(mg.Cylinder(length - head, radius), material)
         node["shaft"].set_transform(mt.translation_matrix([0, (length - head) / 2, 0]))
-        node["head"].set_object(mg.Cylinder(head, radiusTop=0.0, radiusBottom=2.5 * radius), material)
+        node["head"].set_object(
+            mg.Cylinder(head, radiusTop=0.0, radiusBottom=2.5 * radius), material
+        )
         node["head"].set_transform(mt.translation_matrix([0, length - head / 2, 0]))
         y = np.array([0.0, 1.0, 0.0])
         d = vector / length
@@ -206,7 +236,9 @@ class PlanningViewer:
         node.set_property("visible", True)
 
     # -- replay ----------------------------------------------------------------------------
-    def animate(self, path: Path, duration: float | None = None, fps: int = 30, speed: float = 0.5) -> Animation:
+    def animate(
+        self, path: Path, duration: float | None = None, fps: int = 30, speed: float = 0.5
+    ) -> Animation:
         """Key the robot along ``path`` (at ``speed`` metric units/s unless ``duration``)."""
         duration = duration if duration is not None else max(path.length / speed, 1.0)
         frames = max(2, int(np.ceil(duration * fps)) + 1)

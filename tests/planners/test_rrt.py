@@ -23,7 +23,10 @@ def test_rrt_solves_shipped_problems_with_collision_free_paths(name, seed):
 
 
 def test_same_seed_same_tree_other_seed_other_tree(hole):
-    trees = [RRT(hole, seed=s).solve(IterationLimit(2000), stop_on_solution=False).trees[0] for s in (4, 4, 5)]
+    trees = [
+        RRT(hole, seed=s).solve(IterationLimit(2000), stop_on_solution=False).trees[0]
+        for s in (4, 4, 5)
+    ]
     np.testing.assert_array_equal(trees[0].nodes, trees[1].nodes)
     np.testing.assert_array_equal(trees[0].parents, trees[1].parents)
     assert len(trees[0]) != len(trees[2]) or not np.array_equal(trees[0].nodes, trees[2].nodes)
@@ -53,7 +56,9 @@ def test_termination_conditions(hole):
         RRT(hole).solve(time_limit=-1)
     with pytest.raises(PlanningError, match="needs a termination condition"):
         RRT(hole).solve()
-    solution = RRT(load_problem("hole", {"hole_size": 0.24}), seed=1).solve(IterationLimit(320) | TimeLimit(30))
+    solution = RRT(load_problem("hole", {"hole_size": 0.24}), seed=1).solve(
+        IterationLimit(320) | TimeLimit(30)
+    )
     assert solution.stats.iterations == 320 and solution.stats.termination == "iteration limit 320"
 
 
@@ -76,7 +81,13 @@ def test_extension_outcomes_on_a_constructed_case(hole):
     result = extend(hole, steering, tree, samples, 0.2, q_goal=hole.q_goal)
     assert list(result.outcome) == [Extension.COLLISION, Extension.REACHED, Extension.ADVANCED]
     assert tree.collisions[0] == 1 and tree.extensions[0] == 1
-    far = extend(hole, steering, Tree(space, np.array([-0.5, 0.5, 0.5, 0, 0, 0, 1])), np.array([[0.5, 0.5, 0.5, 0, 0, 0, 1]]), 0.6)
+    far = extend(
+        hole,
+        steering,
+        Tree(space, np.array([-0.5, 0.5, 0.5, 0, 0, 0, 1])),
+        np.array([[0.5, 0.5, 0.5, 0, 0, 0, 1]]),
+        0.6,
+    )
     assert far.outcome[0] == Extension.OBSTACLE
     new = far.new[0]
     assert new > 0

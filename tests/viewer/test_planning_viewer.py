@@ -19,7 +19,9 @@ def test_tree_chunks_are_appended_not_resent(hole):
         assert len(viewer._tree_chunks["tree"]) == sum(1 for n in sent if n)
         viewer.show_tree(tree, color_by="collisions")
         viewer.show_arrow("fa", np.zeros(3), np.array([0.2, 0.0, 0.1]), 0xFF0000)
-        viewer.show_user_path(np.array([hole.q_start, hole.q_goal, hole.q_start]), np.array([False, True, False]))
+        viewer.show_user_path(
+            np.array([hole.q_start, hole.q_goal, hole.q_start]), np.array([False, True, False])
+        )
         html = viewer.static_html()
         assert "<html" in html.lower() and len(html) > 50_000
     finally:
