@@ -90,13 +90,15 @@ def main() -> None:
     print(
         f"problem {args.problem}: {len(problem.geometry_model.collisionPairs)} pairs, "
         f"{a.mean():.0%} of {len(Q)} random configurations in collision; "
-        f"{os.cpu_count()} cores, {platform.processor() or platform.machine()}, pin {pin.__version__}"
+        f"{os.cpu_count()} cores, {platform.processor() or platform.machine()}, "
+        f"pin {pin.__version__}"
     )
     print(f"{'method':36s} {'configs/s':>12s} {'x (c)':>8s}")
     for name, rate in rates.items():
         print(f"{name:36s} {rate:12,.0f} {rate / base:8.1f}")
     print(
-        f"(a), (b), (c) agree on every configuration; the broad-phase pool differs on {broad_disagree}"
+        "(a), (b), (c) agree on every configuration; "
+        f"the broad-phase pool differs on {broad_disagree}"
     )
 
 

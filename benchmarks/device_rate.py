@@ -50,14 +50,17 @@ def main() -> None:
     }
     base = designs["process (default)"]["planner_iterations_per_s"]
     print(
-        f"device loop at a 1 kHz target while IRRT plans on {args.problem} ({args.seconds:g} s each)"
+        f"device loop at a 1 kHz target while IRRT plans on {args.problem} "
+        f"({args.seconds:g} s each)"
     )
     print(
-        f"{'design':32s} {'rate Hz':>8s} {'p50 ms':>7s} {'p99 ms':>7s} {'planner it/s':>13s} {'÷ process':>9s}"
+        f"{'design':32s} {'rate Hz':>8s} {'p50 ms':>7s} {'p99 ms':>7s} "
+        f"{'planner it/s':>13s} {'÷ process':>9s}"
     )
     for name, s in designs.items():
         print(
-            f"{name:32s} {s['loop_rate_hz']:8.0f} {s['period_p50_ms']:7.2f} {s['period_p99_ms']:7.2f} "
+            f"{name:32s} {s['loop_rate_hz']:8.0f} {s['period_p50_ms']:7.2f} "
+            f"{s['period_p99_ms']:7.2f} "
             f"{s['planner_iterations_per_s']:13.0f} {s['planner_iterations_per_s'] / base:9.2f}"
         )
 

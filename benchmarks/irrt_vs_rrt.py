@@ -49,7 +49,8 @@ def main() -> None:
     problems = [] if args.no_silencer else [("silencer", {})]
     problems += [(f"hole {h}", {"hole_size": float(h)}) for h in args.holes.split(",") if h]
     print(
-        f"{platform.processor() or platform.machine()}, {args.seeds} seeds, time limit {args.time_limit:g} s"
+        f"{platform.processor() or platform.machine()}, {args.seeds} seeds, "
+        f"time limit {args.time_limit:g} s"
     )
     for label, params in problems:
         problem = load_problem(label.split()[0], params or None)
