@@ -286,6 +286,23 @@ class ConfigurationSpace:
             d2 += w2 * theta * theta
         return np.sqrt(d2)
 
+    def row_distances(self, Qa: np.ndarray, Qb: np.ndarray) -> np.ndarray:
+        """Metric distances between rows ``Qa[i]`` and ``Qb[i]`` (same formulas as
+        :meth:`pairwise_distances`, for aligned pairs)."""
+        m = self.vector_mask
+        d2 = (((Qa[:, m] - Qb[:, m]) * self.vector_weights[m]) ** 2).sum(1)
+        w2 = self.rotation_weight**2
+        for b in self._so3:
+            qa, qb = Qa[:, b.iq : b.iq + 4], Qb[:, b.iq : b.iq + 4]
+            dot = np.minimum(np.abs((qa * qb).sum(1)), 1.0)
+            theta = 4.0 * np.arctan2(np.sqrt(2.0 - 2.0 * dot), np.sqrt(2.0 + 2.0 * dot))
+            d2 += w2 * theta * theta
+        for b in self._so2:
+            ca, sa, cb, sb = Qa[:, b.iq], Qa[:, b.iq + 1], Qb[:, b.iq], Qb[:, b.iq + 1]
+            theta = np.arctan2(ca * sb - sa * cb, ca * cb + sa * sb)
+            d2 += w2 * theta * theta
+        return np.sqrt(d2)
+
     def distances(self, q: np.ndarray, Q: np.ndarray) -> np.ndarray:
         """Metric distances from ``q`` to every row of ``Q``."""
         return self.pairwise_distances(np.asarray(q)[None, :], Q)[0]

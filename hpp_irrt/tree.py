@@ -1,8 +1,9 @@
 """The search tree: preallocated node arrays, parents, labels and vectorised neighbour search.
 
 Nodes live in one ``(capacity, nq)`` array that doubles when full, so adding a node is
-O(1) and a nearest-neighbour query is one vectorised distance computation over all nodes
-(:meth:`ConfigurationSpace.pairwise_distances`), never a Python loop over nodes.
+O(1). Nearest-neighbour queries are exact and never loop over nodes in Python: small trees
+are searched by one vectorised distance computation, larger ones through a KD-tree on a
+Euclidean embedding that bounds the metric from below (:mod:`hpp_irrt.nearest`).
 
 Labels (paper §3.2.6) are per-node arrays: ``collisions`` (extensions from this node that
 met an obstacle), ``extensions`` (attempts), ``goal_distance`` (metric distance to the goal).
@@ -13,9 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .configuration_space import ConfigurationSpace
-
-#: Distance-matrix entries computed at once by batched nearest-neighbour queries.
-_BLOCK = 1 << 22
+from .nearest import NearestNeighbours
 
 
 class Tree:
@@ -30,6 +29,7 @@ class Tree:
         self.goal_distance = np.full(capacity, np.inf)
         #: order in which nodes were added, as the planner iteration that added them
         self.iteration = np.zeros(capacity, dtype=np.int64)
+        self._index = NearestNeighbours(space)
         self.n = 0
         self.add(root, -1)
 
@@ -52,19 +52,15 @@ class Tree:
             return
         while capacity < needed:
             capacity *= 2
-        for name in (
-            "_nodes",
-            "_parents",
-            "collisions",
-            "extensions",
-            "goal_distance",
-            "iteration",
-        ):
-            old = getattr(self, name)
-            fill = np.inf if name == "goal_distance" else 0
+
+        def grown(old: np.ndarray, fill: float = 0) -> np.ndarray:
             new = np.full((capacity, *old.shape[1:]), fill, dtype=old.dtype)
             new[: self.n] = old[: self.n]
-            setattr(self, name, new)
+            return new
+
+        for name in ("_nodes", "_parents", "collisions", "extensions", "iteration"):
+            setattr(self, name, grown(getattr(self, name)))
+        self.goal_distance = grown(self.goal_distance, np.inf)
 
     def add(self, q: np.ndarray, parent: int, iteration: int = 0) -> int:
         """Add one node; returns its index."""
@@ -82,17 +78,8 @@ class Tree:
         return idx
 
     def nearest_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Index of and distance to the nearest node of each row of ``Q``."""
-        Q = np.atleast_2d(Q)
-        idx = np.empty(len(Q), dtype=np.int64)
-        dist = np.empty(len(Q))
-        rows = max(1, _BLOCK // max(self.n, 1))
-        for a in range(0, len(Q), rows):
-            D = self.space.pairwise_distances(Q[a : a + rows], self.nodes)
-            k = np.argmin(D, axis=1)
-            idx[a : a + rows] = k
-            dist[a : a + rows] = D[np.arange(len(k)), k]
-        return idx, dist
+        """Index of and distance to the nearest node of each row of ``Q`` (exact)."""
+        return self._index.nearest(np.atleast_2d(Q), self.nodes)
 
     def nearest(self, q: np.ndarray) -> tuple[int, float]:
         idx, dist = self.nearest_many(np.asarray(q)[None, :])
@@ -100,11 +87,7 @@ class Tree:
 
     def k_nearest(self, q: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
         """The ``k`` nearest nodes to ``q`` (fewer if the tree is smaller), nearest first."""
-        d = self.space.distances(q, self.nodes)
-        k = min(k, self.n)
-        idx = np.argpartition(d, k - 1)[:k] if k < self.n else np.arange(self.n)
-        order = np.argsort(d[idx], kind="stable")
-        return idx[order], d[idx][order]
+        return self._index.k_nearest(np.asarray(q), k, self.nodes)
 
     def path_to_root(self, i: int) -> np.ndarray:
         """Node indices from the root to node ``i``."""

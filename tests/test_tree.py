@@ -29,3 +29,34 @@ def test_path_to_root_and_edges(hole):
     parent, child = tree.edges()
     np.testing.assert_array_equal(parent, [0, a])
     np.testing.assert_array_equal(child, [a, b])
+
+
+def test_kd_tree_queries_are_exact_on_big_trees(hole):
+    """Past min_brute nodes the KD-tree answers; results equal brute force exactly."""
+    space = hole.space
+    rng = np.random.default_rng(8)
+    tree = Tree(space, hole.q_start)
+    for _ in range(6):  # grow in bursts: KD-tree rebuilds, recent nodes searched by brute force
+        tree.add_many(space.sample(rng, 1500), np.zeros(1500, dtype=int))
+        queries = np.concatenate([space.sample(rng, 40), tree.nodes[rng.integers(0, len(tree), 5)]])
+        idx, dist = tree.nearest_many(queries)
+        D = space.pairwise_distances(queries, tree.nodes)
+        np.testing.assert_allclose(dist, D.min(axis=1), atol=1e-7)
+        k_idx, k_dist = tree.k_nearest(queries[0], 10)
+        np.testing.assert_allclose(k_dist, np.sort(D[0])[:10], atol=1e-7)
+    assert tree._index.built > 0
+
+
+def test_kd_tree_on_the_planar_space():
+    from hpp_irrt import load_problem
+
+    problem = load_problem("apartment")
+    space = problem.space
+    rng = np.random.default_rng(9)
+    tree = Tree(space, problem.q_start)
+    tree.add_many(space.sample(rng, 5000), np.zeros(5000, dtype=int))
+    queries = space.sample(rng, 50)
+    _, dist = tree.nearest_many(queries)
+    np.testing.assert_allclose(
+        dist, space.pairwise_distances(queries, tree.nodes).min(axis=1), atol=1e-7
+    )
