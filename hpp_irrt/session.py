@@ -34,7 +34,7 @@ from .path import Path
 from .planners import IRRT, IRRTOptions, Solution
 from .problem import Problem
 from .session_record import SessionRecord, tree_digest
-from .termination import ExternalStop, TerminationCondition, TimeLimit
+from .termination import AnyOf, ExternalStop, TerminationCondition, TimeLimit
 
 log = logging.getLogger(__name__)
 
@@ -179,28 +179,16 @@ class InteractiveSession:
     def _plan(
         self, planner: IRRT, conditions: list[TerminationCondition], stop_on_solution: bool
     ) -> Solution:
-        from .termination import AnyOf
+        next_view = [0.0]
 
-        condition = AnyOf(*conditions)
-        planner.start_solve()
-        condition.start()
-        reason = "solved"
-        next_view = 0.0
-        try:
-            while True:
-                if planner.step() and stop_on_solution:
-                    break
-                if condition(planner):
-                    reason = condition.reason()
-                    break
-                if self.viewer is not None and time.perf_counter() >= next_view:
-                    self._live_view(planner)
-                    next_view = time.perf_counter() + self.viewer_period
-        except KeyboardInterrupt:
-            reason = "KeyboardInterrupt"
-            log.warning("session interrupted by Ctrl-C: returning the tree and the log so far")
-        planner.stats.termination = reason
-        return planner.finish_solve()
+        def live_view(planner: IRRT) -> None:
+            if self.viewer is not None and time.perf_counter() >= next_view[0]:
+                self._live_view(planner)
+                next_view[0] = time.perf_counter() + self.viewer_period
+
+        return planner.solve(
+            AnyOf(*conditions), stop_on_solution=stop_on_solution, callback=live_view
+        )
 
     # -- viewer ----------------------------------------------------------------------------
     def _live_view(self, planner: IRRT) -> None:

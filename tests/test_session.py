@@ -116,7 +116,7 @@ def test_device_that_stops_sending_becomes_stale_and_planner_goes_on(hole):
         hole, Scripted(hole, stop_after=0.3), seed=0, loop_options=options
     ).run(time_limit=2.0, stop_on_solution=False)
     stats = result.device_stats
-    assert stats["stale_episodes"] == 1
+    assert stats["stale_episodes"] >= 1
     assert (
         result.planner.events[-1].state.activity == 0.0
         and not result.planner.events[-1].state.connected

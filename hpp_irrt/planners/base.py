@@ -12,6 +12,7 @@ import logging
 import threading
 import time
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from typing import Any, ClassVar
 
@@ -140,8 +141,13 @@ class Planner(ABC):
         termination: TerminationCondition | None = None,
         time_limit: float | None = None,
         stop_on_solution: bool = True,
+        callback: Callable[[Planner], None] | None = None,
     ) -> Solution:
-        """Run ``step()`` until solved, interrupted, or ``termination`` / ``time_limit``."""
+        """Run ``step()`` until solved, interrupted, or ``termination`` / ``time_limit``.
+
+        ``callback(planner)`` runs after every step that does not end the solve (a live
+        viewer, a progress bar); Ctrl-C ends the solve and keeps what was built.
+        """
         conditions = [c for c in (termination,) if c is not None]
         if time_limit is not None:
             conditions.append(TimeLimit(time_limit))
@@ -162,6 +168,8 @@ class Planner(ABC):
                 if condition(self):
                     reason = condition.reason()
                     break
+                if callback is not None:
+                    callback(self)
         except KeyboardInterrupt:
             reason = "KeyboardInterrupt"
             log.warning("%s interrupted by Ctrl-C; returning the trees built so far", self.name)

@@ -31,7 +31,7 @@ from ..errors import ConfigurationError
 from ..forces import ForceOptions, Forces, compute_forces
 from ..interaction import Feedback, InteractionEvent, UserSource, UserState
 from ..sampling import SamplingOptions, guided_samples
-from .extension import Extension, extend
+from .extension import Extension
 from .rrt import RRT, RRTOptions
 
 log = logging.getLogger(__name__)
@@ -112,23 +112,12 @@ class IRRT(RRT):
         self._state = self._read_user()
         if self._state is not None:
             self.forces = self._forces(self._state)
-        tree = self.trees[0]
-        n = self.options.batch_size
-        self.stats.iterations += n
-        result = extend(
-            self.problem,
-            self.steering,
-            tree,
-            self.sample(n),
-            self.extend_step,
-            self.stats.steps,
-            self.problem.q_goal,
-        )
+        result = self.extend_round()
         self.outcomes += np.bincount(result.outcome, minlength=len(Extension))
         if self.forces is not None and self._state is not None and self.user is not None:
             f = self.forces
             self.user.publish(Feedback(self.stats.steps, f.q_user, f.com, f.fa, f.fu, f.fr))
-        return self.connect_to_goal(tree, result.added)
+        return self.connect_to_goal(self.trees[0], result.added)
 
     def _forces(self, state: UserState) -> Forces:
         tree = self.trees[0]

@@ -18,7 +18,7 @@ import numpy as np
 from ..steering import StraightSteering
 from ..tree import Tree
 from .base import Planner
-from .extension import extend
+from .extension import ExtensionRound, extend
 
 
 @dataclass
@@ -61,20 +61,23 @@ class RRT(Planner):
         Q[self.rng.random(n) < self.options.goal_bias] = self.problem.q_goal
         return Q
 
-    def _step(self) -> np.ndarray | None:
-        tree = self.trees[0]
+    def extend_round(self) -> ExtensionRound:
+        """``batch_size`` iterations: sample, then extend the tree toward every sample."""
         n = self.options.batch_size
         self.stats.iterations += n
-        result = extend(
+        samples = self.sample(n)
+        return extend(
             self.problem,
             self.steering,
-            tree,
-            self.sample(n),
+            self.trees[0],
+            samples,
             self.extend_step,
             self.stats.steps,
             self.problem.q_goal,
         )
-        return self.connect_to_goal(tree, result.added)
+
+    def _step(self) -> np.ndarray | None:
+        return self.connect_to_goal(self.trees[0], self.extend_round().added)
 
     def connect_to_goal(self, tree: Tree, new: np.ndarray) -> np.ndarray | None:
         """Try the edges to the goal from new nodes within ε of it; waypoints if one is valid."""
