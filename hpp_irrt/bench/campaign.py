@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 import sys
 import time
 from dataclasses import asdict, dataclass, field
@@ -117,6 +118,7 @@ class Campaign:
         start = time.perf_counter()
         availability = check_config(self.config, self.options.execution.hpp_python)
         self.check_folder()
+        self._write_machine()
         pending, done = self.plan(availability)
         total = len(pending) + done
         log.info("%d runs: %d done already, %d to run", total, done, len(pending))
@@ -178,6 +180,21 @@ class Campaign:
         """Finished runs of this campaign's configuration."""
         keys = {r.key for r in self.config.runs()}
         return self.store.load(keys)
+
+    def _write_machine(self) -> None:
+        """``machine.json``: where and with what the runs executed (kept from the first
+        session of the campaign; later sessions add theirs)."""
+        from .machine import machine_info
+
+        file = self.out / "machine.json"
+        sessions = json.loads(file.read_text()) if file.exists() else []
+        info = machine_info()
+        info["command"] = self.options.command
+        info["started"] = time.strftime("%Y-%m-%d %H:%M:%S")
+        info["executor"] = self.options.scheduler or self.options.executor
+        info["workers"] = self.options.workers or os.cpu_count()
+        sessions.append(info)
+        file.write_text(json.dumps(sessions, indent=1))
 
     def _write_meta(self, availability: Availability) -> None:
         meta = {"skipped": availability.skipped, "versions": availability.versions}

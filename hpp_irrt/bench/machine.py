@@ -44,6 +44,10 @@ def package_versions(packages: tuple[str, ...] = PACKAGES) -> dict[str, str]:
 
 
 def git_commit(folder: Path | None = None) -> str:
+    """The commit of the code that runs: ``$HPP_IRRT_COMMIT`` (a snapshot of the sources
+    has no ``.git``), else ``git rev-parse`` of the checkout."""
+    if os.environ.get("HPP_IRRT_COMMIT"):
+        return os.environ["HPP_IRRT_COMMIT"]
     folder = folder or Path(__file__).resolve().parents[2]
     try:
         out = subprocess.run(
