@@ -244,11 +244,12 @@ class CampaignConfig:
         return self.time_limit
 
     def runs(self) -> list[RunSpec]:
-        """Every run, problem-major then seed, planner, user (a stable order)."""
+        """Every run, seed-major then problem, planner, user: a campaign cut short has
+        every configuration with its first seeds."""
         runs = []
-        for problem in self.problems:
-            limit = self.limit_for(problem)
-            for seed in self.seeds:
+        for seed in self.seeds:
+            for problem in self.problems:
+                limit = self.limit_for(problem)
                 for planner in self.planners:
                     users = (
                         self.users if (planner.library, planner.name) == ("ours", "irrt") else [""]
