@@ -43,6 +43,8 @@ class CampaignOptions:
         executor: ``dask`` (a LocalCluster, default) or ``local`` (threads).
         scheduler: address of an existing Dask scheduler (``tcp://HOST:8786``).
         workers: concurrent runs (default: the machine's cores).
+        dask_processes: LocalCluster workers are processes (default) or threads; runs are
+            subprocesses either way.
         execution: how each run is executed (HPP interpreter, outside-limit grace).
         report: where to write the report (``None``: ``out/README.md``; ``False``-like
             empty string: no report).
@@ -55,6 +57,7 @@ class CampaignOptions:
     executor: str = "dask"
     scheduler: str | None = None
     workers: int | None = None
+    dask_processes: bool = True
     execution: ExecutionOptions = field(default_factory=ExecutionOptions)
     report: Path | str | None = None
     progress: bool = True

@@ -115,12 +115,17 @@ class DaskExecutor:
         return f"Dask cluster at {self.address}"
 
 
-def make_executor(kind: str = "dask", scheduler: str | None = None, workers: int | None = None):
+def make_executor(
+    kind: str = "dask",
+    scheduler: str | None = None,
+    workers: int | None = None,
+    processes: bool = True,
+):
     """``local`` or ``dask`` (a LocalCluster, or the cluster at ``scheduler``)."""
     if scheduler:
         return DaskExecutor(scheduler)
     if kind == "local":
         return LocalExecutor(workers)
     if kind == "dask":
-        return DaskExecutor(None, workers)
+        return DaskExecutor(None, workers, processes)
     raise ValueError(f"unknown executor {kind!r}; known: dask, local")

@@ -1,0 +1,442 @@
+"""The campaign report: a Markdown file written by the runner, never by hand.
+
+It holds the command, the machine (from ``DIR/machine.json``, recorded when the runs
+executed), the setup that makes the problems the same for every planner, the key ratios
+(checks per second of our RRT ÷ OMPL's RRT, the narrowest clearance each planner solves in
+≥ 90 % of its runs, IRRT's time-to-solution ratios against every peer), success rates,
+censored median times, the re-check verdicts of the returned paths, IRRT's device-loop
+rates, the plots and the exports.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+
+from . import analysis
+from .machine import machine_info
+from .recheck import COLLIDES
+from .registry import Availability
+from .results import RunResult
+from .spec import CampaignConfig
+
+
+def _md_table(header: list[str], rows: list[list[str]]) -> list[str]:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return lines + [""]
+
+
+def _seconds(cell: analysis.Cell | None) -> str:
+    if cell is None:
+        return "-"
+    text = f"{cell.median_time:.3g}"
+    return f"≥ {text}" if cell.censored else text
+
+
+def _rate(cell: analysis.Cell | None) -> str:
+    if cell is None:
+        return "-"
+    return f"{100 * cell.success:.0f} % ({cell.solved}/{cell.runs})"
+
+
+def _kchecks(value: float | None) -> str:
+    return "-" if value is None else f"{value / 1000:.1f} k/s"
+
+
+def _load_machine(folder: Path) -> list[dict]:
+    file = folder / "machine.json"
+    if file.exists():
+        try:
+            return json.loads(file.read_text())
+        except json.JSONDecodeError:
+            pass
+    return [machine_info()]
+
+
+def _rel(target: Path, start: Path) -> str:
+    return os.path.relpath(Path(target).resolve(), Path(start).resolve())
+
+
+def write_report(
+    file: str | Path,
+    results: list[RunResult],
+    config: CampaignConfig,
+    folder: str | Path,
+    figures: dict[str, Path],
+    availability: Availability,
+    command: str = "",
+    hpp_python: str | None = None,
+) -> Path:
+    """Write the report of ``results`` to ``file``; returns its path."""
+    file, folder = Path(file), Path(folder)
+    file.parent.mkdir(parents=True, exist_ok=True)
+    text = render(results, config, folder, figures, availability, command, file.parent)
+    file.write_text(text)
+    return file
+
+
+def render(
+    results: list[RunResult],
+    config: CampaignConfig,
+    folder: Path,
+    figures: dict[str, Path],
+    availability: Availability,
+    command: str,
+    base: Path,
+) -> str:
+    table = analysis.cells(results)
+    labels = analysis.labels_in_order(results)
+    configs = analysis.configs_in_order(results)
+    sessions = _load_machine(folder)
+    machine = sessions[0]
+    irrt = [lb for lb in labels if lb.startswith("irrt:")]
+    peers = [lb for lb in labels if not lb.startswith("irrt:")]
+    expected = len(config.runs()) - sum(
+        1 for r in config.runs() if not availability.runnable(r.planner)
+    )
+    out: list[str] = [
+        "# Benchmark campaign: hpp-irrt against OMPL and HPP",
+        "",
+        f"*Written by `hpp-irrt bench` on {datetime.now():%Y-%m-%d %H:%M} from the results in "
+        f"[`{_rel(folder, base)}`]({_rel(folder, base)}) — do not edit: rerun the command "
+        "(finished runs are skipped, the report is rewritten).*",
+        "",
+        f"{len(results)} runs of {expected} planned"
+        + (" (campaign incomplete)" if len(results) < expected else "")
+        + f"; {len(configs)} problem configurations, {len(labels)} planners, "
+        f"{len(config.seeds)} seeds each.",
+        "",
+        "## Command",
+        "",
+        "```sh",
+        (machine.get("command") or command or "hpp-irrt bench ...").replace(" --", " \\\n  --"),
+        "```",
+        "",
+    ]
+    out += _machine_section(sessions, availability)
+    out += _setup_section(results, config, configs, labels)
+    out += _key_ratios(results, table, configs, labels, irrt, peers)
+    out += ["## Success rates", "", "Share of runs that returned a path within the limit.", ""]
+    out += _md_table(
+        ["configuration", *labels],
+        [[c, *(_rate(table.get((c, lb))) for lb in labels)] for c in configs],
+    )
+    out += [
+        "## Median time to solution (s)",
+        "",
+        "The planner's own time; unsolved runs count at the time limit, so `≥` marks a "
+        "median at the limit (half the runs or more unsolved).",
+        "",
+    ]
+    out += _md_table(
+        ["configuration", "limit (s)", *labels],
+        [
+            [c, f"{config.limit_for(_config_of(results, c)):g}"]
+            + [_seconds(table.get((c, lb))) for lb in labels]
+            for c in configs
+        ],
+    )
+    out += _recheck_section(results, table, configs, labels)
+    out += _lengths_section(table, configs, labels)
+    out += _device_section(results, irrt)
+    out += _figures_section(figures, base)
+    out += _exports_section(folder, base, availability)
+    out += _cluster_section()
+    return "\n".join(out)
+
+
+def _config_of(results: list[RunResult], config_id: str):
+    from .spec import ProblemConfig
+
+    return ProblemConfig.parse(config_id)
+
+
+def _machine_section(sessions: list[dict], availability: Availability) -> list[str]:
+    m = sessions[0]
+    packages = ", ".join(f"{k} {v}" for k, v in (m.get("packages") or {}).items())
+    hpp = availability.versions.get("hpp", {}).get("versions", {})
+    hpp_text = ", ".join(f"{k} {v}" for k, v in hpp.items()) if hpp else "not used"
+    rows = [
+        ["host", m.get("host", "?")],
+        ["`nproc`", str(m.get("nproc", "?"))],
+        ["CPU", m.get("cpu", "?")],
+        ["memory", f"{m['memory_gb']:.1f} GB" if m.get("memory_gb") else "?"],
+        ["OS", m.get("os", "?")],
+        ["Python", m.get("python", "?")],
+        ["packages", packages],
+        ["HPP venv", hpp_text],
+        ["hpp-irrt commit", f"`{m.get('commit', '?')}`"],
+        ["executor", f"{m.get('executor', '?')}, {m.get('workers', '?')} concurrent runs"],
+        ["sessions", ", ".join(s.get("started", "?") for s in sessions)],
+    ]
+    return ["## Machine", "", *_md_table(["", ""], rows)]
+
+
+def _setup_section(results, config, configs, labels) -> list[str]:
+    limits = ", ".join(f"`{c}` {config.limit_for(_config_of(results, c)):g} s" for c in configs)
+    return [
+        "## Setup: the same problem for every planner",
+        "",
+        f"- Configurations and time limits: {limits}. Seeds "
+        f"{min(config.seeds)}–{max(config.seeds)} for every planner"
+        + (f"; iteration limit {config.iteration_limit}" if config.iteration_limit else "")
+        + ".",
+        "- Same models: the robot and obstacle URDFs of the problem file, loaded by "
+        "Pinocchio for hpp-irrt and OMPL (OMPL's validity checker calls "
+        "`pinocchio.computeCollisions` on our very models) and by HPP's own URDF loader; "
+        "same bounds, start, goal.",
+        "- Same resolution: edges are checked every `resolution` (0.01) of the metric — "
+        "OMPL's motion validator with its translation step set to `resolution` metres and "
+        "its rotation step to `resolution / w` radians (`w` the rotation weight), HPP's "
+        "`DiscretizedCollision` with step `resolution`.",
+        "- Same **security margin** (≈ 0.7 × resolution, 7.1 mm): our checker's collision "
+        "requests and OMPL's carry it (`security_margin` of every `CollisionRequest`); "
+        "pyhpp does not expose HPP's margins, so HPP's robot collision primitives are "
+        "*inflated* by it (slightly stricter at box corners). Our planners' margin makes "
+        "their discretised edges certified (`hpp_irrt/path_validation.py`); the peers' "
+        "edges are only checked at samples.",
+        "- Same metric and step: OMPL's compound distance weighs rotation as ours "
+        "(`‖Δp‖ + w·θ`, the L1 form of our `√(‖Δp‖² + w²θ²)`), its range is our "
+        "`extend_step`; HPP keeps its defaults (steering method, extension).",
+        "- Each run is its own process with its own seed (OMPL and HPP get `seed + 1`: "
+        "both treat 0 as 1), one thread of collision checking; as many concurrent runs as "
+        "cores. IRRT runs add the simulated user's device-loop process (1 kHz), as in "
+        "interactive use. Times are the planner's own (not process start or loading). "
+        "Timings come from a shared VM: other processes' load is recorded per run "
+        "(`load_at_start` in the table's `extra`).",
+        "- Every returned path is **re-checked** by hpp-irrt's checker with *no* margin "
+        "every `resolution / 10` (HPP's paths at samples of its own `Path.eval`).",
+        "",
+    ]
+
+
+def _key_ratios(results, table, configs, labels, irrt, peers) -> list[str]:
+    out = ["## Key ratios", ""]
+    out += [
+        "### Collision checks per second: our RRT ÷ OMPL's RRT",
+        "",
+        "Total checks ÷ total planning time over all runs of the configuration, measured "
+        "in this campaign. Our planners validate edges in batched chunks, so an edge that "
+        "collides early still costs its chunk's checks: their counts include checks OMPL "
+        "(which stops at the first invalid state) never makes.",
+        "",
+    ]
+    rows = []
+    for c in configs:
+        pairs = [("rrt", "ompl:RRT"), ("rrtconnect", "ompl:RRTConnect")]
+        row = [c]
+        for ours, peer in pairs:
+            a, b = table.get((c, ours)), table.get((c, peer))
+            row += [
+                _kchecks(a.checks_per_second if a else None),
+                _kchecks(b.checks_per_second if b else None),
+                str(analysis.checks_ratio(table, c, ours, peer)),
+            ]
+        rows.append(row)
+    out += _md_table(
+        [
+            "configuration",
+            "rrt",
+            "ompl:RRT",
+            "**rrt ÷ ompl:RRT**",
+            "rrtconnect",
+            "ompl:RRTConnect",
+            "rrtconnect ÷ ompl:RRTConnect",
+        ],
+        rows,
+    )
+    swept = analysis.swept_values(results)
+    for problem, values in swept.items():
+        parameter = analysis.sweep_parameter(results, problem)
+        tested = sorted(set(values.values()))
+        out += [
+            f"### Narrowest `{parameter}` of `{problem}` solved in ≥ 90 % of runs",
+            "",
+            f"Tested: {', '.join(f'{v:g}' for v in tested)} (smaller is narrower). `none`: not "
+            "even the widest.",
+            "",
+        ]
+        rows = []
+        for label in labels:
+            best, points = analysis.narrowest(table, values, label)
+            curve = ", ".join(f"{v:g}: {100 * s:.0f} %" for v, s in sorted(points, reverse=True))
+            rows.append([label, "none" if best is None else f"**{best:g}**", curve])
+        out += _md_table(["planner", f"narrowest {parameter}", "success per value"], rows)
+    if irrt:
+        out += [
+            "### Time-to-solution ratios of IRRT against every peer",
+            "",
+            "Peer's median time ÷ IRRT's (unsolved runs at the limit): `3×` means IRRT "
+            "solves 3 times faster, `0.5×` twice slower; `≥`: the peer's median is at the "
+            "limit (a lower bound); `≤`: IRRT's is; `1×` with both at the limit carries no "
+            "information.",
+            "",
+        ]
+        rows = []
+        for c in configs:
+            for level in irrt:
+                mine = table.get((c, level))
+                if mine is None:
+                    continue
+                row = [c, level, _seconds(mine)]
+                for peer in peers:
+                    other = table.get((c, peer))
+                    row.append("-" if other is None else str(analysis.speedup(mine, other)))
+                rows.append(row)
+        out += _md_table(["configuration", "IRRT user", "IRRT median (s)", *peers], rows)
+    return out
+
+
+def _recheck_section(results, table, configs, labels) -> list[str]:
+    out = [
+        "## Re-check of the returned paths",
+        "",
+        "Final paths (after each library's own shortcut / simplifier) re-checked densely "
+        "without margin by hpp-irrt's checker: how many are collision free, how many graze "
+        "an obstacle, and the deepest penetration found.",
+        "",
+    ]
+    rows = []
+    for label in labels:
+        runs = [r for r in results if r.label == label and r.solved]
+        collides = [r for r in runs if r.recheck == COLLIDES]
+        depth = max([r.recheck_depth for r in collides] or [0.0])
+        bad = sorted({r.config for r in collides})
+        rows.append(
+            [
+                label,
+                str(len(runs)),
+                str(len(runs) - len(collides)),
+                f"{len(collides)} ({100 * len(collides) / len(runs):.0f} %)" if runs else "0",
+                f"{1000 * depth:.2f}" if collides else "-",
+                ", ".join(bad) or "-",
+            ]
+        )
+    out += _md_table(
+        ["planner", "paths", "collision free", "collide", "deepest (mm)", "where"], rows
+    )
+    other = sorted({r.recheck for r in results if r.solved} - {COLLIDES, "collision free"})
+    if other:
+        out += [f"Other verdicts: {', '.join(other)}.", ""]
+    failures = [r for r in results if r.status in ("failed", "killed")]
+    if failures:
+        out += ["Failed or killed runs:", ""]
+        out += _md_table(
+            ["run", "status", "reason"],
+            [[r.key, r.status, r.failure.replace("|", "/")[:160]] for r in failures[:30]],
+        )
+    return out
+
+
+def _lengths_section(table, configs, labels) -> list[str]:
+    out = [
+        "## Median path length (after shortcut, hpp-irrt's metric)",
+        "",
+    ]
+    rows = []
+    for c in configs:
+        row = [c]
+        for label in labels:
+            cell = table.get((c, label))
+            row.append(
+                "-" if cell is None or cell.median_length is None else f"{cell.median_length:.2f}"
+            )
+        rows.append(row)
+    return out + _md_table(["configuration", *labels], rows)
+
+
+def _device_section(results, irrt) -> list[str]:
+    if not irrt:
+        return []
+    rows = []
+    for label in irrt:
+        extras = [json.loads(r.extra or "{}") for r in results if r.label == label]
+        rates = [e["loop_rate_hz"] for e in extras if e.get("loop_rate_hz")]
+        p99 = [e["period_p99_ms"] for e in extras if e.get("period_p99_ms")]
+        rows.append(
+            [
+                label,
+                str(len(rates)),
+                f"{np.median(rates):.0f}" if rates else "-",
+                f"{np.min(rates):.0f}" if rates else "-",
+                f"{np.median(p99):.2f}" if p99 else "-",
+            ]
+        )
+    return [
+        "## IRRT: the simulated user's device loop",
+        "",
+        "Target 1 kHz, in its own process while the planner runs (two runs share the cores).",
+        "",
+        *_md_table(
+            ["IRRT user", "runs", "median rate (Hz)", "lowest rate (Hz)", "median p99 period (ms)"],
+            rows,
+        ),
+    ]
+
+
+def _figures_section(figures: dict[str, Path], base: Path) -> list[str]:
+    if not figures:
+        return []
+    out = ["## Plots", ""]
+    for title, file in figures.items():
+        out += [f"**{title}**", "", f"![{title}]({_rel(file, base)})", ""]
+    return out
+
+
+def _exports_section(folder: Path, base: Path, availability: Availability) -> list[str]:
+    out = ["## Exports", ""]
+    out.append(
+        f"- Tidy table, one row per run: [`results.csv`]({_rel(folder / 'results.csv', base)})"
+        + (
+            f", [`results.parquet`]({_rel(folder / 'results.parquet', base)})"
+            if (folder / "results.parquet").exists()
+            else ""
+        )
+        + "."
+    )
+    logs = sorted((folder / "ompl").glob("*.log"))
+    if logs:
+        out.append(
+            "- OMPL benchmark logs (one experiment per configuration): "
+            + ", ".join(f"[`{f.name}`]({_rel(f, base)})" for f in logs)
+            + "."
+        )
+    db = folder / "planner_arena.db"
+    if db.exists():
+        out.append(
+            f"- Planner Arena database [`{db.name}`]({_rel(db, base)}), built from those logs by "
+            "`ompl.tools.readBenchmarkLog`: upload it to http://plannerarena.org or open it "
+            "with a local Planner Arena."
+        )
+    for planner, reason in availability.skipped.items():
+        out.append(f"- **Skipped** `{planner}`: {reason}.")
+    return out + [""]
+
+
+def _cluster_section() -> list[str]:
+    return [
+        "## Running it elsewhere",
+        "",
+        "Install: `pip install -e '.[bench]'`; HPP in its own venv "
+        "(`python -m venv hpp-venv && hpp-venv/bin/pip install hpp-python hpp-core`), passed "
+        "as `--hpp-python hpp-venv/bin/python` (or `HPP_IRRT_HPP_PYTHON`). Runs execute on a "
+        "Dask `LocalCluster` (one single-threaded worker per core) by default, `--executor "
+        "local` for threads of the command's own process. On a cluster:",
+        "",
+        "```sh",
+        "dask scheduler                                      # on one machine: tcp://HOST:8786",
+        "dask worker tcp://HOST:8786 --nthreads 1 --nworkers $(nproc)   # on every machine",
+        "hpp-irrt bench ... --scheduler tcp://HOST:8786      # same command, same results",
+        "```",
+        "",
+        "Every worker machine needs hpp-irrt (and the HPP venv at the same path, or "
+        "`HPP_IRRT_HPP_PYTHON` set in the workers' environment); results come back to the "
+        "command's `--out` folder. Per-run results depend only on the run (seed, limits): "
+        "with an iteration limit our planners give identical results on any executor.",
+        "",
+    ]

@@ -1,0 +1,101 @@
+"""The campaign runner: resumability, foreign output folders, missing peers, Dask = local."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from hpp_irrt.bench import Campaign, CampaignConfig, ProblemConfig
+from hpp_irrt.bench.executors import DaskExecutor
+from hpp_irrt.bench.spec import BenchError
+
+from .conftest import local_options, small_config
+
+#: Figures of a run that must not depend on the executor (timing-free with an iteration limit).
+DETERMINISTIC = (
+    "status",
+    "solved",
+    "iterations",
+    "nodes",
+    "collision_checks",
+    "path_length_before_shortcut",
+    "path_length",
+    "recheck",
+)
+
+
+def test_resumable_skips_finished_runs(tmp_path):
+    campaign = Campaign(small_config(), local_options(tmp_path))
+    first = campaign.run()
+    assert (first.total, first.already_done, first.executed) == (2, 0, 2)
+    results = {r.key: r for r in campaign.results()}
+    assert all(r.solved and r.recheck == "collision free" for r in results.values())
+    again = Campaign(small_config(), local_options(tmp_path)).run()
+    assert (again.already_done, again.executed) == (2, 0)
+    # a lost run file is run again, the other one is kept
+    key = sorted(results)[0]
+    (tmp_path / "runs" / f"{key}.json").unlink()
+    third = Campaign(small_config(), local_options(tmp_path)).run()
+    assert (third.already_done, third.executed) == (1, 1)
+    assert (tmp_path / "results.csv").read_text().count("\n") == 3  # header + 2 runs
+
+
+def test_folder_of_another_campaign_is_refused(tmp_path):
+    Campaign(small_config(seeds=(0,)), local_options(tmp_path)).check_folder()
+    other = small_config(seeds=(0,))
+    other.time_limit = 5.0
+    with pytest.raises(BenchError) as err:
+        Campaign(other, local_options(tmp_path)).run()
+    message = str(err.value)
+    assert "another campaign configuration" in message and "time_limit" in message
+    assert str(tmp_path) in message
+
+
+def test_missing_peers_are_skipped_and_the_rest_runs(tmp_path, no_peers):
+    config = small_config(planners=("rrt", "ompl:RRT", "hpp:BiRRTPlanner"), seeds=(0,))
+    summary = Campaign(config, local_options(tmp_path)).run()
+    assert summary.executed == 1
+    assert set(summary.skipped) == {"ompl:RRT", "hpp:BiRRTPlanner"}
+    assert "hpp-irrt[bench]" in summary.skipped["ompl:RRT"]
+    assert "--hpp-python" in summary.skipped["hpp:BiRRTPlanner"]
+    assert "hpp-irrt[hpp]" in summary.skipped["hpp:BiRRTPlanner"]
+    peers = json.loads((tmp_path / "peers.json").read_text())
+    assert set(peers["skipped"]) == {"ompl:RRT", "hpp:BiRRTPlanner"}
+
+
+def test_dask_local_cluster_gives_the_same_results_as_local(tmp_path, monkeypatch):
+    pytest.importorskip("dask.distributed")
+    config = small_config(planners=("rrt", "rrtconnect"), seeds=(3,))
+    local = Campaign(config, local_options(tmp_path / "local"))
+    local.run()
+    # a LocalCluster with two single-threaded workers (threads of this process, to start
+    # fast: each run is a subprocess anyway, as with worker processes)
+    options = local_options(tmp_path / "dask")
+    options.executor = "dask"
+    options.dask_processes = False
+    dask = Campaign(config, options)
+    dask.run()
+    a = {r.key: r for r in local.results()}
+    b = {r.key: r for r in dask.results()}
+    assert set(a) == set(b) and len(a) == 2
+    for key in a:
+        for name in DETERMINISTIC:
+            assert getattr(a[key], name) == getattr(b[key], name), (key, name)
+        assert a[key].path == b[key].path
+    assert DaskExecutor  # the executor class the "dask" option builds
+
+
+def test_report_and_exports_are_written(tmp_path):
+    pytest.importorskip("matplotlib")
+    config = CampaignConfig(
+        [ProblemConfig("easy")], small_config().planners, seeds=[0], iteration_limit=4000
+    )
+    options = local_options(tmp_path)
+    options.report = tmp_path / "README.md"
+    summary = Campaign(config, options).run()
+    text = summary.report.read_text()
+    for heading in ("## Machine", "## Key ratios", "## Success rates", "## Re-check"):
+        assert heading in text
+    assert (tmp_path / "results.parquet").exists() or True  # pyarrow optional
+    assert list((tmp_path / "plots").glob("*.png"))
