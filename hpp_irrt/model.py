@@ -89,9 +89,20 @@ def check_urdf(urdf: Path, package_dirs: list[str]) -> ET.Element:
         raise ModelError(f"{urdf}: malformed URDF: root element is <{root.tag}>, expected <robot>")
     if root.find("link") is None:
         raise ModelError(f"{urdf}: malformed URDF: no <link> element")
+    links = {link.get("name") for link in root.iter("link")}
+    for joint in root.iter("joint"):
+        for end in ("parent", "child"):
+            tag = joint.find(end)
+            name = None if tag is None else tag.get("link")
+            if name not in links:
+                raise ModelError(
+                    f"{urdf}: malformed URDF: joint {joint.get('name')!r} has {end} link {name!r}, "
+                    f"which is not a <link> of the file"
+                )
     for link in root.iter("link"):
         for kind in ("collision", "visual"):
             for element in link.iter(kind):
+                _check_geometry(urdf, link.get("name"), kind, element)
                 mesh = element.find("geometry/mesh")
                 if mesh is None:
                     continue
@@ -103,6 +114,37 @@ def check_urdf(urdf: Path, package_dirs: list[str]) -> ET.Element:
                         f"{package_dirs})"
                     )
     return root
+
+
+_PRIMITIVES = {"box": {"size": 3}, "cylinder": {"radius": 1, "length": 1}, "sphere": {"radius": 1}}
+
+
+def _check_geometry(urdf: Path, link: str | None, kind: str, element: ET.Element) -> None:
+    """Refuse geometry that urdfdom would silently drop (Pinocchio then loads nothing)."""
+    geometry = element.find("geometry")
+    shapes = [] if geometry is None else list(geometry)
+    where = f"{urdf}: link {link!r} ({kind})"
+    if len(shapes) != 1:
+        raise ModelError(f"{where}: <geometry> must hold exactly one shape, found {len(shapes)}")
+    shape = shapes[0]
+    if shape.tag == "mesh":
+        if not shape.get("filename"):
+            raise ModelError(f"{where}: <mesh> without a filename")
+        return
+    if shape.tag not in _PRIMITIVES:
+        raise ModelError(
+            f"{where}: unknown geometry <{shape.tag}>; expected box, cylinder, sphere or mesh"
+        )
+    for attribute, count in _PRIMITIVES[shape.tag].items():
+        text = shape.get(attribute)
+        try:
+            values = [float(v) for v in (text or "").split()]
+        except ValueError:
+            values = []
+        if len(values) != count or not all(np.isfinite(v) and v > 0 for v in values):
+            raise ModelError(
+                f"{where}: <{shape.tag} {attribute}={text!r}> must be {count} positive number(s)"
+            )
 
 
 def _package_dirs_for(urdf: Path, extra: list[str] | None) -> list[str]:

@@ -82,3 +82,30 @@ def test_scene_objects_are_world_fixed_and_paired(tmp_path):
 
 def test_robot_radius_of_cube():
     assert load_robot(CUBE, "freeflyer").radius() == pytest.approx(0.1 * 3**0.5)
+
+
+@pytest.mark.parametrize(
+    ("geometry", "match"),
+    [
+        ('<box size="1 1"/>', r"link 'a' \(collision\): <box size='1 1'> must be 3 positive"),
+        ('<cylinder radius="0.1"/>', r"<cylinder length=None> must be 1 positive"),
+        ('<sphere radius="-1"/>', r"<sphere radius='-1'> must be 1 positive"),
+        ("<cone/>", "unknown geometry <cone>"),
+    ],
+)
+def test_geometry_that_urdfdom_would_drop_silently_is_refused(tmp_path, geometry, match):
+    urdf = tmp_path / "scene.urdf"
+    urdf.write_text(
+        f'<robot name="s"><link name="a"><collision><geometry>{geometry}</geometry></collision></link></robot>'
+    )
+    with pytest.raises(ModelError, match=match):
+        load_scene([urdf])
+
+
+def test_joint_to_a_missing_link_is_named(tmp_path):
+    urdf = tmp_path / "scene.urdf"
+    urdf.write_text(
+        '<robot name="b"><link name="a"/><joint name="j" type="fixed"><parent link="a"/><child link="zzz"/></joint></robot>'
+    )
+    with pytest.raises(ModelError, match="joint 'j' has child link 'zzz', which is not a <link>"):
+        load_scene([urdf])
