@@ -96,7 +96,8 @@ def test_robot_radius_of_cube():
 def test_geometry_that_urdfdom_would_drop_silently_is_refused(tmp_path, geometry, match):
     urdf = tmp_path / "scene.urdf"
     urdf.write_text(
-        f'<robot name="s"><link name="a"><collision><geometry>{geometry}</geometry></collision></link></robot>'
+        f'<robot name="s"><link name="a"><collision><geometry>{geometry}</geometry>'
+        "</collision></link></robot>"
     )
     with pytest.raises(ModelError, match=match):
         load_scene([urdf])
@@ -105,7 +106,8 @@ def test_geometry_that_urdfdom_would_drop_silently_is_refused(tmp_path, geometry
 def test_joint_to_a_missing_link_is_named(tmp_path):
     urdf = tmp_path / "scene.urdf"
     urdf.write_text(
-        '<robot name="b"><link name="a"/><joint name="j" type="fixed"><parent link="a"/><child link="zzz"/></joint></robot>'
+        '<robot name="b"><link name="a"/><joint name="j" type="fixed"><parent link="a"/>'
+        '<child link="zzz"/></joint></robot>'
     )
     with pytest.raises(ModelError, match="joint 'j' has child link 'zzz', which is not a <link>"):
         load_scene([urdf])
