@@ -103,7 +103,9 @@ class Ratio:
     def __str__(self) -> str:
         if self.value is None:
             return "-"
-        prefix = {"≥": "≥ ", "≤": "≤ ", "=": ""}.get(self.bound, "")
+        if self.bound == "=":
+            return "both unsolved"
+        prefix = {"≥": "≥ ", "≤": "≤ "}.get(self.bound, "")
         return f"{prefix}{self.value:.2f}×" if self.value < 10 else f"{prefix}{self.value:.0f}×"
 
 

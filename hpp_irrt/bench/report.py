@@ -273,8 +273,8 @@ def _key_ratios(results, table, configs, labels, irrt, peers) -> list[str]:
             "",
             "Peer's median time ÷ IRRT's (unsolved runs at the limit): `3×` means IRRT "
             "solves 3 times faster, `0.5×` twice slower; `≥`: the peer's median is at the "
-            "limit (a lower bound); `≤`: IRRT's is; `1×` with both at the limit carries no "
-            "information.",
+            "limit (a lower bound); `≤`: IRRT's is (an upper bound); `both unsolved`: both "
+            "medians at the limit.",
             "",
         ]
         rows = []

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from hpp_irrt.bench import CampaignConfig, CampaignOptions, PlannerId, ProblemConfig
+from hpp_irrt.bench.results import RunResult
 
 
 def small_config(planners=("rrt",), seeds=(0, 1), **kwargs) -> CampaignConfig:
@@ -35,4 +36,42 @@ def no_peers(monkeypatch):
     monkeypatch.setattr(ompl_peer, "available", lambda: (False, "ompl is not importable (test)"))
     monkeypatch.setattr(
         hpp_peer, "available", lambda python: (False, "no HPP interpreter given (test)")
+    )
+
+
+def make_result(
+    config: str, label: str, seed: int, solved: bool, time: float = 1.5, parameters: str = "{}"
+) -> RunResult:
+    """A hand-made row (no run) for tests of the exports and the analysis."""
+    planner, _, user = label.partition(":") if label.startswith("irrt") else (label, "", "")
+    library = planner.split(":")[0] if ":" in planner else "ours"
+    return RunResult(
+        key=f"{config}-{label}-{seed}",
+        problem=config.split(":")[0],
+        config=config,
+        parameters=parameters,
+        planner=planner,
+        library=library,
+        user=user,
+        label=label,
+        seed=seed,
+        time_limit=5.0,
+        iteration_limit=None,
+        status="solved" if solved else "unsolved",
+        solved=solved,
+        time=time if solved else 5.0,
+        iterations=100,
+        nodes=50,
+        collision_checks=None if library == "hpp" else 1000,
+        collision_seconds=None,
+        checks_per_second=None,
+        path_length_before_shortcut=3.0 if solved else None,
+        path_length=2.5 if solved else None,
+        shortcut_time=0.1,
+        failure="" if solved else "time limit 5 s",
+        recheck="collision free" if solved else "-",
+        recheck_samples=10,
+        recheck_depth=0.0,
+        wall_time=2.0,
+        host="test",
     )

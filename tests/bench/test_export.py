@@ -7,43 +7,9 @@ import sqlite3
 import pytest
 
 from hpp_irrt.bench.export import write_ompl_logs
-from hpp_irrt.bench.results import RunResult
 from hpp_irrt.bench.spec import CampaignConfig, PlannerId, ProblemConfig
 
-
-def _result(config: str, label: str, seed: int, solved: bool) -> RunResult:
-    planner, _, user = label.partition(":") if label.startswith("irrt") else (label, "", "")
-    library = planner.split(":")[0] if ":" in planner else "ours"
-    return RunResult(
-        key=f"{config}-{label}-{seed}",
-        problem=config.split(":")[0],
-        config=config,
-        parameters="{}",
-        planner=planner,
-        library=library,
-        user=user,
-        label=label,
-        seed=seed,
-        time_limit=5.0,
-        iteration_limit=None,
-        status="solved" if solved else "unsolved",
-        solved=solved,
-        time=1.5 if solved else 5.0,
-        iterations=100,
-        nodes=50,
-        collision_checks=None if library == "hpp" else 1000,
-        collision_seconds=None,
-        checks_per_second=None,
-        path_length_before_shortcut=3.0 if solved else None,
-        path_length=2.5 if solved else None,
-        shortcut_time=0.1,
-        failure="" if solved else "time limit 5 s",
-        recheck="collision free" if solved else "-",
-        recheck_samples=10,
-        recheck_depth=0.0,
-        wall_time=2.0,
-        host="test",
-    )
+from .conftest import make_result
 
 
 def test_log_is_read_by_ompl_tools(tmp_path):
@@ -52,7 +18,7 @@ def test_log_is_read_by_ompl_tools(tmp_path):
     problems = [ProblemConfig.parse("hole:hole_size=0.3"), ProblemConfig("easy")]
     labels = ["irrt:novice", "rrt", "ompl:RRT", "hpp:BiRRTPlanner"]
     results = [
-        _result(p.id, label, seed, solved=seed % 2 == 0)
+        make_result(p.id, label, seed, solved=seed % 2 == 0)
         for p in problems
         for label in labels
         for seed in range(3)
