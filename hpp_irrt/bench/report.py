@@ -211,12 +211,63 @@ def _setup_section(results, config, configs, labels) -> list[str]:
         "(`load_at_start` in the table's `extra`).",
         "- Every returned path is **re-checked** by hpp-irrt's checker with *no* margin "
         "every `resolution / 10` (HPP's paths at samples of its own `Path.eval`).",
+        _load_line(results),
         "",
+    ]
+
+
+def _load_line(results: list[RunResult]) -> str:
+    loads = [json.loads(r.extra or "{}").get("load_at_start") for r in results]
+    loads = [x for x in loads if x is not None]
+    if not loads:
+        return ""
+    return (
+        f"- Machine load (1-minute load average) at the start of the runs: median "
+        f"{np.median(loads):.1f}, 90th percentile {np.percentile(loads, 90):.1f}, max "
+        f"{max(loads):.1f} — the campaign alone accounts for about its number of concurrent "
+        "runs; more means other processes shared the cores and times are inflated."
+    )
+
+
+def _headline(table, configs, irrt, peers) -> list[str]:
+    rows = []
+    for c in configs:
+        mine = [table[(c, lb)] for lb in irrt if (c, lb) in table]
+        theirs = [table[(c, lb)] for lb in peers if (c, lb) in table]
+        if not mine or not theirs:
+            continue
+        best = min(mine, key=lambda x: (x.median_time, -x.success))
+        rival = min(theirs, key=lambda x: (x.median_time, -x.success))
+        if rival.censored:  # no peer solves half its runs: name the most successful one
+            rival = max(theirs, key=lambda x: x.success)
+            peer_text = (
+                f"none solves half its runs (best: {rival.label}, {100 * rival.success:.0f} %)"
+            )
+        else:
+            peer_text = f"{rival.label} {_seconds(rival)} s, {100 * rival.success:.0f} %"
+        rows.append(
+            [
+                c,
+                f"{best.label} {_seconds(best)} s, {100 * best.success:.0f} %",
+                peer_text,
+                str(analysis.speedup(best, rival)),
+            ]
+        )
+    if not rows:
+        return []
+    return [
+        "### In one table: IRRT's best user level against the fastest peer",
+        "",
+        "Median time to solution (unsolved at the limit) and success rate; the ratio is the "
+        "peer's median ÷ IRRT's (> 1: IRRT faster).",
+        "",
+        *_md_table(["configuration", "IRRT (best level)", "fastest peer", "ratio"], rows),
     ]
 
 
 def _key_ratios(results, table, configs, labels, irrt, peers) -> list[str]:
     out = ["## Key ratios", ""]
+    out += _headline(table, configs, irrt, peers)
     out += [
         "### Collision checks per second: our RRT ÷ OMPL's RRT",
         "",
