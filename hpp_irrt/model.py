@@ -171,8 +171,10 @@ class RobotModel:
     def nv(self) -> int:
         return self.model.nv
 
-    def radius(self) -> float:
-        """Radius (m) of a sphere centred at the root-joint origin enclosing the collision geometry.
+    def radius(self, horizontal: bool = False) -> float:
+        """Radius (m) of a sphere centred at the root-joint origin enclosing the collision
+        geometry — of a vertical cylinder about the root's z axis if ``horizontal`` (planar
+        robots only rotate about z).
 
         Used as the default rotation weight of the metric: one radian of rotation then moves
         the farthest point of the body by about one metre of "distance".
@@ -190,7 +192,8 @@ class RobotModel:
             lo, hi = np.asarray(aabb.min_), np.asarray(aabb.max_)
             placement = root.actInv(gdata.oMg[i])
             for corner in np.array(np.meshgrid(*zip(lo, hi, strict=True))).T.reshape(-1, 3):
-                radius = max(radius, float(np.linalg.norm(placement.act(corner))))
+                point = placement.act(corner)
+                radius = max(radius, float(np.linalg.norm(point[:2] if horizontal else point)))
         return radius
 
 

@@ -108,7 +108,7 @@ class Problem:
         if not extend_step > 0:
             raise ProblemError(f"{name}: extend_step must be > 0, got {extend_step}")
         self.resolution, self.extend_step = float(resolution), float(extend_step)
-        self.radius = robot.radius()
+        self.radius = robot.radius(horizontal=robot.root_joint != "freeflyer")
         self.rotation_weight = float(rotation_weight or max(self.radius, 1e-3))
         full_lower, full_upper = self._full_bounds(lower, upper)
         self.space = ConfigurationSpace(robot.model, full_lower, full_upper, self.rotation_weight)

@@ -111,3 +111,9 @@ def test_joint_to_a_missing_link_is_named(tmp_path):
     )
     with pytest.raises(ModelError, match="joint 'j' has child link 'zzz', which is not a <link>"):
         load_scene([urdf])
+
+
+def test_horizontal_radius_of_the_character_box():
+    robot = load_robot(robots_dir() / "character" / "character_box.urdf", "planar")
+    assert robot.radius(horizontal=True) == pytest.approx((0.25**2 + 0.15**2) ** 0.5, abs=0.01)
+    assert robot.radius() > 1.7  # the 3-D radius reaches the top of the 1.75 m box
