@@ -31,6 +31,20 @@ def _colors(labels: list[str]) -> dict[str, tuple]:
     return {label: cmap(i % 10) for i, label in enumerate(labels)}
 
 
+def _style(label: str) -> dict:
+    """Line style by library (IRRT thick, ours solid, OMPL dashed, HPP dotted)."""
+    if label.startswith("irrt"):
+        return {"ls": "-", "lw": 2.4}
+    if label.startswith("ompl:"):
+        return {"ls": "--", "lw": 1.4}
+    if label.startswith("hpp:"):
+        return {"ls": ":", "lw": 1.8}
+    return {"ls": "-", "lw": 1.2}
+
+
+MARKERS = "os^vD<>pXh"
+
+
 def make_plots(results: list[RunResult], folder: str | Path) -> dict[str, Path]:
     """Write every figure; returns {title: file}."""
     try:
@@ -51,7 +65,7 @@ def make_plots(results: list[RunResult], folder: str | Path) -> dict[str, Path]:
     figures: dict[str, Path] = {}
 
     for config in configs:
-        fig, ax = plt.subplots(figsize=(7, 4.2))
+        fig, ax = plt.subplots(figsize=(8.5, 4.2))
         limit = 0.0
         for label in labels:
             runs = groups.get((config, label))
@@ -61,7 +75,7 @@ def make_plots(results: list[RunResult], folder: str | Path) -> dict[str, Path]:
             times = np.sort([r.time for r in runs if r.solved and r.time is not None])
             t = np.r_[0.0, times, runs[0].time_limit]
             share = np.r_[0.0, np.arange(1, len(times) + 1), len(times)] / len(runs)
-            ax.step(t, share, where="post", label=label, color=colors[label])
+            ax.step(t, share, where="post", label=label, color=colors[label], **_style(label))
         ax.set_xscale("symlog", linthresh=0.1)
         ax.set_xlim(0, limit)
         ax.set_ylim(0, 1.02)
@@ -69,7 +83,7 @@ def make_plots(results: list[RunResult], folder: str | Path) -> dict[str, Path]:
         ax.set_ylabel("share of runs solved")
         ax.set_title(f"{config}: success vs time")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="lower right")
+        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
         fig.tight_layout()
         file = folder / f"cdf_{_safe(config)}.png"
         fig.savefig(file, dpi=110)
@@ -94,12 +108,20 @@ def make_plots(results: list[RunResult], folder: str | Path) -> dict[str, Path]:
 
     for problem, values in analysis.swept_values(results).items():
         parameter = analysis.sweep_parameter(results, problem) or "value"
-        fig, ax = plt.subplots(figsize=(7, 4.2))
-        for label in labels:
+        fig, ax = plt.subplots(figsize=(8.5, 4.2))
+        for i, label in enumerate(labels):
             _, points = analysis.narrowest(table, values, label)
             if points:
                 x, y = zip(*points, strict=True)
-                ax.plot(x, y, marker="o", label=label, color=colors[label])
+                y = np.asarray(y) + 0.012 * (i - len(labels) / 2)  # keep equal curves apart
+                ax.plot(
+                    x,
+                    y,
+                    marker=MARKERS[i % len(MARKERS)],
+                    label=label,
+                    color=colors[label],
+                    **_style(label),
+                )
         ax.axhline(analysis.SUCCESS_THRESHOLD, color="gray", ls="--", lw=0.8)
         ax.invert_xaxis()  # narrower to the right
         ax.set_xlabel(f"{parameter} (narrower →)")
@@ -107,7 +129,7 @@ def make_plots(results: list[RunResult], folder: str | Path) -> dict[str, Path]:
         ax.set_ylim(-0.02, 1.02)
         ax.set_title(f"{problem}: success vs {parameter}")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="lower left")
+        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
         fig.tight_layout()
         file = folder / f"success_vs_{_safe(parameter)}.png"
         fig.savefig(file, dpi=110)
