@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 from .errors import HppIrrtError
 
@@ -100,43 +100,19 @@ def build_parser() -> argparse.ArgumentParser:
     add_problem_arguments(p)
     p.add_argument("--planner", choices=sorted(PLANNERS), default="rrtconnect")
     p.set_defaults(func=_cmd_plan)
-    for register in _extensions():
-        register(sub)
+    _register_subcommands(sub)
     return parser
 
 
-def _register_animate(sub: argparse._SubParsersAction) -> None:
-    from .locomotion import cli
+def _register_subcommands(sub: argparse._SubParsersAction) -> None:
+    """Subcommands contributed by other modules: sessions, animation, benchmarks."""
+    from . import session_cli
+    from .bench import cli as bench_cli
+    from .locomotion import cli as locomotion_cli
 
-    cli.add_animate_parser(sub)
-    sub.choices["animate"].set_defaults(func=cli.run_animate)
-
-
-def _extensions() -> list[Callable[[argparse._SubParsersAction], None]]:
-    """Subcommands contributed by other modules (interactive sessions, animation, bench)."""
-    registers = []
-    for module, attribute in (
-        ("hpp_irrt.session_cli", "register"),
-        ("hpp_irrt.locomotion.cli", None),
-        ("hpp_irrt.bench.cli", "register"),
-    ):
-        if attribute is None:
-            try:
-                __import__(module)
-            except ModuleNotFoundError as exc:
-                if exc.name and module.startswith(exc.name):
-                    continue
-                raise
-            registers.append(_register_animate)
-            continue
-        try:
-            mod = __import__(module, fromlist=[attribute or ""])
-        except ModuleNotFoundError as exc:
-            if exc.name and module.startswith(exc.name):
-                continue
-            raise
-        registers.append(getattr(mod, attribute))
-    return registers
+    session_cli.register(sub)
+    locomotion_cli.add_animate_parser(sub)
+    bench_cli.register(sub)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
