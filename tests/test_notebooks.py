@@ -7,7 +7,10 @@ import pytest
 from nbclient import NotebookClient
 
 #: what each notebook must print (beyond running without error)
-EXPECTED = {"01_silencer_disassembly": ("solved True", "collisions: 0", "same tree: True")}
+EXPECTED = {
+    "01_silencer_disassembly": ("solved True", "collisions: 0", "same tree: True"),
+    "02_character_locomotion": ("solved True", "s of walking", "kB"),
+}
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("*.ipynb"))
 
