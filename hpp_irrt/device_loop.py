@@ -385,5 +385,10 @@ class DeviceLoop:
         )
 
     @property
+    def running(self) -> bool:
+        """Whether the loop still runs (False once the device failed or disconnected)."""
+        return bool(self.shared.counter(_CONNECTED)) and self._worker is not None
+
+    @property
     def ticks(self) -> int:
         return int(self.shared.counter(_TICKS))

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from .device_loop import DeviceLog, DeviceLoop, DeviceLoopOptions
-from .devices import Device, check_device
+from .devices import Device, DeviceError, check_device
 from .interaction import Feedback, UserState
 from .optimizers import RandomShortcut
 from .path import Path
@@ -148,6 +148,9 @@ class InteractiveSession:
         loop.start()
         try:
             if not loop.wait_started():
+                if not loop.running:  # the device failed before its first sample
+                    error = loop.stop().error
+                    raise DeviceError(f"device {self.device.name!r} could not start: {error}")
                 log.warning(
                     "no sample from device %r yet: the planner starts as plain RRT",
                     self.device.name,

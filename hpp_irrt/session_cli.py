@@ -21,6 +21,12 @@ def _cmd_interactive(args: argparse.Namespace) -> int:
     problem = load_problem(args.problem, parse_parameters(args.param))
     options = {"file": args.replay_device} if args.device == "replay" else {}
     device = make_device(args.device, problem, args.dexterity, args.seed, **options)
+    if device.in_process:
+        log.warning(
+            "the %s device takes its input from a Jupyter widget: from the command line it "
+            "never moves, and IRRT runs as plain RRT (use it in a notebook)",
+            args.device,
+        )
     viewer = None
     if args.html or args.live:
         from .viewer import PlanningViewer

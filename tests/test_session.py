@@ -171,3 +171,16 @@ def test_records_from_another_problem_or_truncated_are_refused(hole, tmp_path):
         SessionRecord.load(truncated)
     with pytest.raises(SessionRecordError, match="no such session record"):
         SessionRecord.load(tmp_path / "missing.json")
+
+
+def test_device_failing_to_start_is_a_clear_error(hole):
+    class Broken(Still):
+        name = "broken"
+
+        def start(self):
+            raise RuntimeError("no such device on /dev/hidraw0")
+
+    with pytest.raises(
+        DeviceError, match="device 'broken' could not start: RuntimeError: no such device"
+    ):
+        InteractiveSession(hole, Broken(hole.q_start)).run(time_limit=5)
