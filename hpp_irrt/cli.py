@@ -125,8 +125,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except HppIrrtError as exc:
-        log.error("%s", exc)
-        _out(f"error: {exc}")
+        sys.stderr.write(f"error: {exc}\n")
         return 2
     except KeyboardInterrupt:
         _out("interrupted")

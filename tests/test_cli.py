@@ -113,6 +113,6 @@ def test_time_limit_must_be_positive(capsys):
 
 def test_errors_are_reported_not_raised(capsys):
     assert main(["plan", "--problem", "nope"]) == 2
-    assert "unknown problem 'nope'" in capsys.readouterr().out
+    assert "unknown problem 'nope'" in capsys.readouterr().err
     assert main(["plan", "--problem", "hole", "--param", "hole_size=-1"]) == 2
-    assert "hole_size" in capsys.readouterr().out
+    assert "hole_size" in capsys.readouterr().err
