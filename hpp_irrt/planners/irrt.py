@@ -4,7 +4,8 @@ Each ``step()`` is a round of ``batch_size`` iterations of Algorithm 1:
 
 1. read the user's state (``UserSource.user_state``) and log it with the step number;
 2. ``q_rand ← SAMPLE(Fa, Fu)``: guided samples along ``Fr`` around ``q_user`` with
-   probability ``(1 − β)·activity``, RRT's uniform (goal-biased) samples otherwise
+   probability ``(1 − β)·activity``, faded where the tree already covers what the user
+   suggests (:meth:`IRRT.guided_share`), RRT's uniform (goal-biased) samples otherwise
    (:mod:`hpp_irrt.sampling`);
 3. ``q_near ← NEAREST(q_rand)`` and ``CONNECT``: the batched classical extension by ε,
    classified Collision / Obstacle / Advanced / Reached, labels updated
@@ -93,14 +94,30 @@ class IRRT(RRT):
         self.events.append(InteractionEvent(self.stats.steps, state))
         return state
 
+    def guided_share(self, state: UserState) -> float:
+        """Share of guided samples: ``(1 − β)·activity·min(1, ℓ / σ⊥)``.
+
+        ``ℓ`` is the distance from the guided samples' mean ``q_user ⊕ λ·Fr`` to the tree:
+        where the tree has already reached what the user suggests (``ℓ → 0``), guided
+        samples would only thicken it, so the planner explores like RRT instead; as soon as
+        the user leads again (or passes through an obstacle the tree cannot reach), the
+        guidance is back in full.
+        """
+        options = self.options.sampling
+        share = (1.0 - options.uniform_fraction) * min(state.activity, 1.0)
+        if share <= 0.0 or self.forces is None:
+            return share
+        mean = self.problem.space.integrate(state.q, options.gain * self.forces.fr)
+        _, lead = self.trees[0].nearest(mean)
+        return share * min(1.0, lead / options.sigma)
+
     def sample(self, n: int) -> np.ndarray:
-        """RRT's samples, a share ``(1 − β)·activity`` of them replaced by guided ones."""
+        """RRT's samples, a share of them (:meth:`guided_share`) replaced by guided ones."""
         state = self._state
         if state is None or not state.connected or state.activity <= 0.0:
             return super().sample(n)
         Q = super().sample(n)
-        share = (1.0 - self.options.sampling.uniform_fraction) * min(state.activity, 1.0)
-        guided = self.rng.random(n) < share
+        guided = self.rng.random(n) < self.guided_share(state)
         if guided.any():
             fr = self.forces.fr if self.forces is not None else np.zeros(self.problem.space.nv)
             Q[guided] = guided_samples(

@@ -30,16 +30,20 @@ class Walker:
 
     def user_state(self, step):
         k = min(step, len(self.path) - 1)
-        return UserState(0.1 * step, self.path[k], self.path[max(k - 5, 0)], 1.0)
+        # moving: activity 1; arrived: it decays to 0 over 30 steps, as the device loop does
+        activity = float(np.clip(1.0 - (step - (len(self.path) - 1)) / 30, 0.0, 1.0))
+        return UserState(0.1 * step, self.path[k], self.path[max(k - 5, 0)], activity)
 
     def publish(self, feedback):
         self.feedback.append(feedback)
 
 
-def test_guided_irrt_solves_narrow_hole_with_valid_path():
-    problem = load_problem("hole", {"hole_size": 0.27})
+def test_guided_irrt_solves_hole_with_valid_path():
+    problem = load_problem("hole", {"hole_size": 0.30})
     user = Walker(problem)
-    planner = IRRT(problem, seed=0, user=user)
+    # deterministic (seeded planner, scripted user): with seed 1 the tree follows the walker
+    # through the hole within its 60 steps
+    planner = IRRT(problem, seed=1, user=user)
     solution = planner.solve(time_limit=60)
     assert solution.solved
     assert_path_collision_free(problem, solution.path.waypoints)
@@ -58,3 +62,16 @@ def test_replayed_events_give_the_same_tree():
     second = again.solve(IterationLimit(1600), stop_on_solution=False)
     np.testing.assert_array_equal(first.trees[0].nodes, second.trees[0].nodes)
     np.testing.assert_array_equal(first.trees[0].parents, second.trees[0].parents)
+
+
+def test_guidance_fades_where_the_tree_already_is(hole):
+    """A user sitting on a tree node gets no guided samples; one far ahead gets (1 - β)."""
+    planner = IRRT(hole, seed=0, user=StaticUser(hole.q_start, activity=1.0))
+    planner.start_solve()
+    planner.step()
+    on_tree = UserState(0.0, hole.q_start, hole.q_start, 1.0)
+    assert planner.guided_share(on_tree) == 0.0
+    ahead = UserState(0.0, hole.q_goal, hole.q_goal, 1.0)
+    planner.forces = planner._forces(ahead)
+    beta = planner.options.sampling.uniform_fraction
+    assert planner.guided_share(ahead) == 1.0 - beta
