@@ -14,4 +14,10 @@ def __getattr__(name: str):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = ["CharacterViewer", "CharacterViewerOptions", "PlanningViewer", "close_server", "shared_visualizer"]
+__all__ = [
+    "CharacterViewer",
+    "CharacterViewerOptions",
+    "PlanningViewer",
+    "close_server",
+    "shared_visualizer",
+]

@@ -29,10 +29,11 @@ thread one pipe up through the slot, tilting its long axis by 15-25 degrees (a f
 silencer would not clear the slot's ends, a steeper one would hit the workshop floor);
 (3) slide up along its own axis, tilting to 40-60 degrees, the canister crossing the slot
 and the bent tailpipe tip slipping past the slot's edge; (4) rise clear of the car.
-The clearances that decide how narrow this is are the parameters below: with
-SLOT_WIDTH = 0.28, hpp-irrt's RRT-Connect needs ~50 s; with 0.26 or 0.24 it did not
-solve it in 120 s. After a change, re-check the [reference] path of
-scenes/problems/silencer.toml.
+The clearances that decide how narrow this is are the parameters below. The shipped
+SLOT_WIDTH = 0.24: hpp-irrt's RRT solved 2 of 4 seeds in 60 s, RRT-Connect none in 40 s,
+IRRT with a simulated medium user 4 of 4 (median 13 s); with 0.28, plain RRT needed
+only ~3 s (median of 8 seeds) and the problem was no longer a narrow passage. After a
+change, re-check the [reference] path of scenes/problems/silencer.toml.
 """
 
 from __future__ import annotations
@@ -52,7 +53,7 @@ SILENCER_BOTTOM = -0.130  # lowest point (tailpipe tip)
 
 TOP_GAP = 0.036  # silencer top -> underside of the floor pan
 GROUND_GAP = 0.100  # silencer bottom -> workshop floor
-SLOT_WIDTH = 0.28  # slot in the floor pan, along x (canister: 0.30 wide, 0.14 high)
+SLOT_WIDTH = 0.24  # slot in the floor pan, along x (canister: 0.30 wide, 0.14 high)
 SLOT_LENGTH = 0.80  # slot in the floor pan, along y (silencer: 1.17 long)
 SLOT_X = 0.0  # slot centre
 SLOT_Y = 0.0
