@@ -13,8 +13,8 @@ kind              class                      what
                                              :class:`VirtualHapticDevice`
 ================  =========================  ===========================================
 
-Rate devices (keyboard, gamepad, SpaceMouse) integrate velocities with a
-:class:`RateIntegrator`. Importing this package needs none of the optional dependencies
+Rate devices (keyboard, gamepad, SpaceMouse) derive from :class:`RateDevice`: they
+integrate velocities with a :class:`RateIntegrator`. Importing this package needs none of the optional dependencies
 (anywidget, ipywidgets, pyspacemouse); they are imported when such a device is created.
 """
 
@@ -28,11 +28,13 @@ import numpy as np
 from .base import Device, DeviceHistory, DeviceSample
 from .errors import DeviceDisconnected, DeviceError, DeviceUnavailable
 from .haptic_device import HapticDevice, HapticOptions, VirtualHapticDevice
-from .notebook import GamepadDevice, GamepadOptions, NotebookDevice, NotebookOptions
+from .gamepad_device import GamepadDevice, GamepadOptions
+from .notebook_device import NotebookDevice, NotebookOptions
+from .rate_device import RateDevice
 from .rate_integrator import AXES, RateIntegrator, axis_matrix, deadzone
 from .replay_device import ReplayDevice
 from .simulated_user import DEXTERITIES, Dexterity, SimulatedUser
-from .spacemouse import SpaceMouseDevice, SpaceMouseOptions
+from .spacemouse_device import SpaceMouseDevice, SpaceMouseOptions
 
 if TYPE_CHECKING:
     from ..configuration_space import ConfigurationSpace
@@ -46,9 +48,9 @@ DEVICE_KINDS = ("simulated", "keyboard", "gamepad", "spacemouse", "replay", "hap
 
 def __getattr__(name: str) -> Any:
     if name == "JoystickWidget":  # needs anywidget: built on first use
-        from . import notebook
+        from . import notebook_device
 
-        return notebook.JoystickWidget
+        return notebook_device.JoystickWidget
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
@@ -148,6 +150,7 @@ __all__ = [
     "HapticOptions",
     "NotebookDevice",
     "NotebookOptions",
+    "RateDevice",
     "RateIntegrator",
     "ReplayDevice",
     "SimulatedUser",

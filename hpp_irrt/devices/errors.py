@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import importlib
+from types import ModuleType
+
 from ..errors import HppIrrtError
 
 
@@ -15,3 +18,13 @@ class DeviceUnavailable(DeviceError):
 
 class DeviceDisconnected(DeviceError):
     """The device stopped answering during a run (unplugged, closed tab, killed driver)."""
+
+
+def import_optional(name: str, what: str, install_hint: str) -> ModuleType:
+    """Import the optional library ``name`` that ``what`` needs, or say how to install it."""
+    try:
+        return importlib.import_module(name)
+    except ImportError as exc:
+        raise DeviceUnavailable(
+            f"{what} needs {name}, which is not installed: {install_hint}"
+        ) from exc

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from hpp_irrt.devices.notebook import JOYSTICK_JS
+from hpp_irrt.devices.notebook_device import JOYSTICK_JS
 
 NODE = shutil.which("node")
 HARNESS = Path(__file__).with_name("joystick_harness.mjs")

@@ -8,13 +8,12 @@ import types
 import numpy as np
 import pytest
 
-from hpp_irrt.devices import DeviceDisconnected, DeviceError, DeviceUnavailable, notebook
-from hpp_irrt.devices.notebook import GamepadDevice, GamepadOptions, NotebookDevice, NotebookOptions
+from hpp_irrt.devices import DeviceError, DeviceUnavailable, notebook_device
+from hpp_irrt.devices.notebook_device import NotebookDevice, NotebookOptions
 
 from .conftest import se3, space_of
 
 HAS_ANYWIDGET = importlib.util.find_spec("anywidget") is not None
-HAS_IPYWIDGETS = importlib.util.find_spec("ipywidgets") is not None
 HAS_TRAITLETS = importlib.util.find_spec("traitlets") is not None
 
 
@@ -83,8 +82,6 @@ def test_bad_options():
         NotebookOptions(bindings=(("KeyW", "w", 1.0),))
     with pytest.raises(DeviceError, match="speeds"):
         NotebookOptions(speeds=(1.0,))
-    with pytest.raises(DeviceError, match="deadzone"):
-        GamepadOptions(deadzone=1.5)
 
 
 def drive_from_thread(widget, setter, stop):
@@ -147,93 +144,33 @@ def test_joystick_widget_driven_from_another_thread(ff):
     assert widget.trait_metadata("held", "sync")
     assert "keys" not in type(widget).class_own_traits()  # ipywidgets' own `keys` is kept
     assert {"held", "pad", "beat", "beat_ms"} <= set(widget.keys)  # synchronised traits
-    assert notebook.JOYSTICK_JS.is_file()
+    assert notebook_device.JOYSTICK_JS.is_file()
     assert "text/plain" in device._repr_mimebundle_() or device._repr_mimebundle_()
     run_threaded(device, widget, setattr)
 
 
 def test_missing_anywidget_gives_the_install_hint(ff, monkeypatch):
     monkeypatch.setitem(sys.modules, "anywidget", None)
-    notebook._joystick_widget_class.cache_clear()
+    notebook_device._joystick_widget_class.cache_clear()
     try:
         with pytest.raises(DeviceUnavailable, match=r'pip install "hpp-irrt\[notebooks\]"'):
             NotebookDevice(ff, se3([0, 0, 0]))
         with pytest.raises(DeviceUnavailable, match="anywidget"):
-            notebook.JoystickWidget  # noqa: B018
+            notebook_device.JoystickWidget  # noqa: B018
     finally:
-        notebook._joystick_widget_class.cache_clear()
-    monkeypatch.setitem(sys.modules, "ipywidgets", None)
-    with pytest.raises(DeviceUnavailable, match=r"gamepad needs ipywidgets.*hpp-irrt\[notebooks\]"):
-        GamepadDevice(ff, se3([0, 0, 0]))
+        notebook_device._joystick_widget_class.cache_clear()
 
 
 def test_importing_devices_needs_no_optional_dependency():
     code = (
-        "import sys, hpp_irrt.devices, hpp_irrt.devices.notebook, hpp_irrt.devices.spacemouse\n"
+        "import sys, hpp_irrt.devices\n"
+        "import hpp_irrt.devices.notebook_device, hpp_irrt.devices.gamepad_device\n"
+        "import hpp_irrt.devices.spacemouse_device\n"
         "optional = ('anywidget', 'ipywidgets', 'pyspacemouse', 'easyhid')\n"
         "bad = [m for m in optional if m in sys.modules]\n"
         "assert not bad, bad\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
-
-
-def fake_controller(n_axes=4, n_buttons=8):
-    return types.SimpleNamespace(
-        axes=[types.SimpleNamespace(value=0.0) for _ in range(n_axes)],
-        buttons=[types.SimpleNamespace(value=0.0) for _ in range(n_buttons)],
-        connected=True,
-    )
-
-
-def test_gamepad_axes_and_buttons(ff):
-    pad = fake_controller()
-    device = GamepadDevice(ff, se3([0, 0, 0]), pad, GamepadOptions(stale_after=None))
-    device.read(0.0)
-    pad.axes[0].value = 1.0  # left stick right: +x
-    pad.axes[1].value = -0.55  # left stick up (browser y down): +y, half after the dead zone
-    pad.axes[3].value = 0.05  # within the dead zone
-    pad.buttons[7].value = 1.0  # right trigger: +pitch
-    device.read(0.5)
-    q = device.read(1.5).q
-    np.testing.assert_allclose(q[:3], [0.2, 0.1, 0.0], atol=1e-12)
-    np.testing.assert_allclose(device.axes_command((0, 0, 0.5, 0), ()), [0, 0, 0, 0, 0, -4 / 9])
-
-
-def test_gamepad_disconnect_raises(ff):
-    pad = fake_controller()
-    pad.connected = False
-    device = GamepadDevice(ff, se3([0, 0, 0]), pad)
-    assert device.read(0.0) is not None  # not connected yet (no button pressed): holds q0
-    pad.connected = True
-    device.read(0.1)
-    pad.connected = False
-    with pytest.raises(DeviceDisconnected, match="gamepad"):
-        device.read(0.2)
-
-
-@pytest.mark.skipif(not HAS_IPYWIDGETS, reason="ipywidgets not installed")
-def test_ipywidgets_controller_from_another_thread(ff):
-    import ipywidgets
-
-    controller = ipywidgets.Controller(index=0)
-    device = GamepadDevice(ff, se3([0, 0, 0]), controller, GamepadOptions(stale_after=None))
-    device.read(0.0)
-    axes = tuple(ipywidgets.widgets.widget_controller.Axis() for _ in range(4))
-
-    def connect():  # what the comm thread does when the browser reports the pad
-        controller.set_trait("axes", axes)
-        controller.set_trait("connected", True)
-        axes[0].set_trait("value", 1.0)
-
-    thread = threading.Thread(target=connect)
-    thread.start()
-    thread.join()
-    device.read(1.0)
-    np.testing.assert_allclose(device.read(2.0).q[:3], [0.2, 0, 0], atol=1e-12)
-    controller.set_trait("connected", False)
-    with pytest.raises(DeviceDisconnected):
-        device.read(3.0)
-    device.close()
 
 
 def test_start_begins_a_new_run_at_q0(ff):

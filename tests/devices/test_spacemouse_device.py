@@ -9,7 +9,7 @@ import pytest
 
 from hpp_irrt.devices import DeviceDisconnected, DeviceError, DeviceUnavailable
 from hpp_irrt.devices.rate_integrator import deadzone
-from hpp_irrt.devices.spacemouse import SpaceMouseDevice, SpaceMouseOptions
+from hpp_irrt.devices.spacemouse_device import SpaceMouseDevice, SpaceMouseOptions
 
 from .conftest import se3
 

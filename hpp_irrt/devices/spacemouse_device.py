@@ -34,9 +34,10 @@ from typing import Any
 import numpy as np
 
 from ..configuration_space import ConfigurationSpace
-from .base import Device, DeviceSample
+from .base import DeviceSample
 from .errors import DeviceDisconnected, DeviceError, DeviceUnavailable
-from .rate_integrator import AXES, RateIntegrator, axis_matrix, deadzone
+from .rate_device import RateDevice
+from .rate_integrator import AXES, deadzone
 
 log = logging.getLogger(__name__)
 
@@ -131,7 +132,7 @@ def _deflection(state: Any) -> tuple[float | None, np.ndarray]:
     return values[0], np.asarray(values[1:7], dtype=float)
 
 
-class SpaceMouseDevice(Device):
+class SpaceMouseDevice(RateDevice):
     """A SpaceMouse as a rate device (see the module docstring).
 
     Args:
@@ -157,19 +158,12 @@ class SpaceMouseDevice(Device):
         options: SpaceMouseOptions | None = None,
         opener: Callable[[], Any] | None = None,
     ) -> None:
-        super().__init__(space.nq)
-        self.space = space
         self.options = options if options is not None else SpaceMouseOptions()
         if opener is None:
             _import_pyspacemouse()  # fail early, in the process that builds the device
+        gain = np.asarray(self.options.speeds) * np.asarray(self.options.signs)
+        super().__init__(space, q0, gain, self.options.stale_after, self.options.world_rotations)
         self._opener = opener
-        self._integrator = RateIntegrator(
-            space, q0, self.options.stale_after, self.options.world_rotations
-        )
-        self.q0 = self._integrator.q
-        self._gain = axis_matrix(space) * (
-            np.asarray(self.options.speeds) * np.asarray(self.options.signs)
-        )
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -177,8 +171,6 @@ class SpaceMouseDevice(Device):
         self._error: BaseException | None = None
         self._deflection = np.zeros(len(AXES))
         self._reports = 0
-        self._seen = 0
-        self._last_t: float | None = None
 
     # -- pickling (the device is built in the main process, started in the device process) -
     def __getstate__(self) -> dict[str, Any]:
@@ -218,9 +210,7 @@ class SpaceMouseDevice(Device):
         """Open the device, start the reader thread; back at ``q0``, clock restarted."""
         if self._thread is not None:
             return
-        self._integrator.reset(self.q0)
-        self._last_t = None
-        self._seen = -1
+        super().start()
         self._error = None
         self._device = self._open()
         if self._device is None:  # pyspacemouse 1.x returns None when nothing is found
@@ -266,16 +256,14 @@ class SpaceMouseDevice(Device):
             raise DeviceDisconnected(
                 f"the SpaceMouse stopped answering: {self._error or 'reader thread ended'}"
             ) from self._error
-        t = float(t)
-        if self._last_t is not None and t <= self._last_t:
-            return None
-        self._last_t = t
+        return super().read(t)
+
+    def _latest(self) -> tuple[int, np.ndarray]:
         with self._lock:
-            reports, values = self._reports, self._deflection.copy()
-        if reports != self._seen:
-            self._seen = reports
-            self._integrator.command(self._gain @ deadzone(values, self.options.deadzone), t)
-        return DeviceSample(t, self._integrator.update(t))
+            return self._reports, self._deflection.copy()
+
+    def _axes(self, state: np.ndarray) -> np.ndarray:
+        return deadzone(state, self.options.deadzone)
 
     def close(self) -> None:
         """Stop the reader thread and close the device."""
