@@ -170,9 +170,11 @@ def _machine_section(sessions: list[dict], availability: Availability) -> list[s
         ["Python", m.get("python", "?")],
         ["packages", packages],
         ["HPP venv", hpp_text],
-        ["hpp-irrt commit", f"`{m.get('commit', '?')}`"],
         ["executor", f"{m.get('executor', '?')}, {m.get('workers', '?')} concurrent runs"],
-        ["sessions", ", ".join(s.get("started", "?") for s in sessions)],
+        [
+            "sessions (hpp-irrt commit)",
+            ", ".join(f"{s.get('started', '?')} (`{s.get('commit', '?')}`)" for s in sessions),
+        ],
     ]
     return ["## Machine", "", *_md_table(["", ""], rows)]
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
+import re
 
 import pytest
 
@@ -97,5 +99,8 @@ def test_report_and_exports_are_written(tmp_path):
     text = summary.report.read_text()
     for heading in ("## Machine", "## Key ratios", "## Success rates", "## Re-check"):
         assert heading in text
-    assert (tmp_path / "results.parquet").exists() or True  # pyarrow optional
+    assert re.search(r"sessions \(hpp-irrt commit\) \| \d{4}-\d\d-\d\d [\d:]+ \(`\w+`\)", text)
+    if importlib.util.find_spec("pyarrow") is not None:  # Parquet needs pyarrow (test extra)
+        pd = pytest.importorskip("pandas")
+        assert len(pd.read_parquet(tmp_path / "results.parquet")) == summary.total
     assert list((tmp_path / "plots").glob("*.png"))
