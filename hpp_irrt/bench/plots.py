@@ -109,13 +109,17 @@ def make_plots(results: list[RunResult], folder: str | Path) -> dict[str, Path]:
     for problem, values in analysis.swept_values(results).items():
         parameter = analysis.sweep_parameter(results, problem) or "value"
         fig, ax = plt.subplots(figsize=(8.5, 4.2))
+        # equal curves are kept apart by shifting each planner's points sideways (by at most
+        # a fifth of the spacing of the values), never up or down: the rates are exact
+        grid = sorted(set(values.values()))
+        spacing = float(np.min(np.diff(grid))) if len(grid) > 1 else 1.0
         for i, label in enumerate(labels):
             _, points = analysis.narrowest(table, values, label)
             if points:
                 x, y = zip(*points, strict=True)
-                y = np.asarray(y) + 0.012 * (i - len(labels) / 2)  # keep equal curves apart
+                dodge = 0.4 * spacing * (i - (len(labels) - 1) / 2) / max(len(labels), 1)
                 ax.plot(
-                    x,
+                    np.asarray(x, dtype=float) + dodge,
                     y,
                     marker=MARKERS[i % len(MARKERS)],
                     label=label,
@@ -124,7 +128,8 @@ def make_plots(results: list[RunResult], folder: str | Path) -> dict[str, Path]:
                 )
         ax.axhline(analysis.SUCCESS_THRESHOLD, color="gray", ls="--", lw=0.8)
         ax.invert_xaxis()  # narrower to the right
-        ax.set_xlabel(f"{parameter} (narrower →)")
+        ax.set_xticks(grid)
+        ax.set_xlabel(f"{parameter} (narrower →; points shifted sideways to keep them apart)")
         ax.set_ylabel("success rate")
         ax.set_ylim(-0.02, 1.02)
         ax.set_title(f"{problem}: success vs {parameter}")
