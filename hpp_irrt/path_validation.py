@@ -2,10 +2,13 @@
 
 An edge ``q0 → q1`` (a geodesic of the configuration space) of metric length ``d`` is
 discretised into ``n = ceil(d / resolution)`` samples at ``t = 1/n, 2/n, …, 1`` (``q0`` is
-assumed valid: it is a tree node). Samples of all edges are checked together, a chunk of at
-most ``chunk`` samples per edge per batched call, so that an edge stops costing checks at
-its first collision. The result of an edge is the parameter of its last valid sample: its
-*longest valid prefix* (HPP's ``PathValidation``).
+assumed valid: it is a tree node). Samples of all edges are checked together, in batched
+calls of ``first_chunk`` samples per edge, then twice as many at each call up to ``chunk``,
+so that an edge stops costing checks at its first collision: in a planner's tree most
+extensions are blocked at their very first sample (a node against an obstacle extending
+toward it), and those cost one check, not a whole edge. The result of an edge is the
+parameter of its last valid sample: its *longest valid prefix* (HPP's ``PathValidation``);
+it does not depend on the chunk sizes.
 
 Certified edges
     With rotation weight ``w`` and robot radius ``r``, a step of metric length ``δ`` moves
@@ -53,7 +56,8 @@ class DiscretizedPathValidation:
         checker: the validity checker (its security margin decides whether edges are
             certified, see the module docstring).
         resolution: largest metric distance between consecutive checked samples.
-        chunk: samples per edge per batched call.
+        chunk: most samples per edge per batched call.
+        first_chunk: samples per edge in the first call (then doubled at each call).
     """
 
     def __init__(
@@ -62,12 +66,16 @@ class DiscretizedPathValidation:
         checker: CollisionChecker,
         resolution: float,
         chunk: int = 32,
+        first_chunk: int = 1,
     ) -> None:
         if not resolution > 0:
             raise ValueError(f"resolution must be > 0, got {resolution}")
+        if not 1 <= first_chunk <= chunk:
+            raise ValueError(f"need 1 <= first_chunk <= chunk, got {first_chunk}, {chunk}")
         self.space, self.checker = space, checker
         self.resolution = float(resolution)
         self.chunk = int(chunk)
+        self.first_chunk = int(first_chunk)
 
     def validate_edges(self, Q0: np.ndarray, Q1: np.ndarray) -> EdgeResults:
         """Longest valid prefix of each edge ``Q0[k] → Q1[k]``."""
@@ -77,9 +85,9 @@ class DiscretizedPathValidation:
         n = np.ceil(length / self.resolution).astype(np.int64)
         last = np.zeros(len(Q0), dtype=np.int64)  # index of the last valid sample
         alive = np.flatnonzero(n > 0)
-        j0 = 1
+        j0, size = 1, self.first_chunk
         while alive.size:
-            counts = np.minimum(self.chunk, n[alive] - j0 + 1)
+            counts = np.minimum(size, n[alive] - j0 + 1)
             edge = np.repeat(alive, counts)
             starts = np.cumsum(counts) - counts
             j = j0 + np.arange(edge.size) - np.repeat(starts, counts)
@@ -90,7 +98,8 @@ class DiscretizedPathValidation:
             last[hit_edges] = j[hits][first] - 1
             done = np.isin(alive, hit_edges) | (j0 + counts - 1 >= n[alive])
             alive = alive[~done]
-            j0 += self.chunk
+            j0 += size
+            size = min(2 * size, self.chunk)
         t = np.where(n > 0, last / np.maximum(n, 1), 1.0)
         q = self.space.integrates(Q0, t[:, None] * V)
         return EdgeResults(t, q, length)

@@ -6,9 +6,12 @@ from hpp_irrt.path_validation import DiscretizedPathValidation, certified_margin
 from tests.conftest import assert_path_collision_free
 
 
-def test_longest_valid_prefix_matches_dense_scan(hole):
+@pytest.mark.parametrize(("chunk", "first_chunk"), [(7, 7), (7, 1), (32, 3)])
+def test_longest_valid_prefix_matches_dense_scan(hole, chunk, first_chunk):
     checker = CollisionChecker(hole.space, hole.geometry_model, security_margin=0.0)
-    validation = DiscretizedPathValidation(hole.space, checker, resolution=0.01, chunk=7)
+    validation = DiscretizedPathValidation(
+        hole.space, checker, resolution=0.01, chunk=chunk, first_chunk=first_chunk
+    )
     rng = np.random.default_rng(5)
     Q0 = hole.space.sample(rng, 300)
     Q0 = Q0[~checker.collisions(Q0)][:60]
@@ -28,6 +31,28 @@ def test_longest_valid_prefix_matches_dense_scan(hole):
             result.q[k], hole.space.interpolate(Q0[k], Q1[k], first / n), atol=1e-9
         )
     assert 0 < result.valid.sum() < len(Q0)
+
+
+def test_an_edge_blocked_at_its_first_sample_costs_one_check(hole):
+    checker = CollisionChecker(hole.space, hole.geometry_model, security_margin=0.0)
+    growing = DiscretizedPathValidation(hole.space, checker, resolution=0.01, chunk=32)
+    whole = DiscretizedPathValidation(
+        hole.space, checker, resolution=0.01, chunk=32, first_chunk=32
+    )
+    # from just before the wall (x = -0.05 is its face, the cube's half size 0.1) into it
+    q0 = hole.q_start.copy()
+    q0[:3] = [-0.156, 0.5, 0.5]
+    q1 = q0.copy()
+    q1[0] += 0.1
+    counts = []
+    for validation in (growing, whole):
+        before = checker.stats.checks
+        result = validation.validate_edges(q0[None, :], q1[None, :])
+        counts.append(checker.stats.checks - before)
+        assert result.t[0] == 0.0
+    assert counts == [1, 10]
+    with pytest.raises(ValueError, match="first_chunk"):
+        DiscretizedPathValidation(hole.space, checker, 0.01, chunk=4, first_chunk=8)
 
 
 def test_zero_length_edge_is_valid(hole):
