@@ -7,4 +7,10 @@ design card) and are shipped as the data packages ``hpp_irrt.robots`` and
 
 from setuptools import find_packages, setup
 
-setup(packages=[*find_packages(include=["hpp_irrt", "hpp_irrt.*"]), "hpp_irrt.robots", "hpp_irrt.scenes"])
+setup(
+    packages=[
+        *find_packages(include=["hpp_irrt", "hpp_irrt.*"]),
+        "hpp_irrt.robots",
+        "hpp_irrt.scenes",
+    ]
+)

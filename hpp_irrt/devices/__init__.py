@@ -14,8 +14,9 @@ kind              class                      what
 ================  =========================  ===========================================
 
 Rate devices (keyboard, gamepad, SpaceMouse) derive from :class:`RateDevice`: they
-integrate velocities with a :class:`RateIntegrator`. Importing this package needs none of the optional dependencies
-(anywidget, ipywidgets, pyspacemouse); they are imported when such a device is created.
+integrate velocities with a :class:`RateIntegrator`. Importing this package needs none of the
+optional dependencies (anywidget, ipywidgets, pyspacemouse); they are imported when such a
+device is created.
 """
 
 from __future__ import annotations
@@ -27,8 +28,8 @@ import numpy as np
 
 from .base import Device, DeviceHistory, DeviceSample
 from .errors import DeviceDisconnected, DeviceError, DeviceUnavailable
-from .haptic_device import HapticDevice, HapticOptions, VirtualHapticDevice
 from .gamepad_device import GamepadDevice, GamepadOptions
+from .haptic_device import HapticDevice, HapticOptions, VirtualHapticDevice
 from .notebook_device import NotebookDevice, NotebookOptions
 from .rate_device import RateDevice
 from .rate_integrator import AXES, RateIntegrator, axis_matrix, deadzone
