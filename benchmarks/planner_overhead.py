@@ -14,9 +14,10 @@ On each problem (default ``hole`` and ``silencer``), measured in the same run:
 
 Each planner runs ``--seeds`` times until solved or ``--time-limit``; throughputs are total
 checks ÷ total planning time. One collision thread (``--threads``) for ours, as OMPL's single
-thread. Our validator checks edges in chunks, so an edge that collides early still costs the
-checks of its chunk: our counts include checks that OMPL (which stops at the first invalid
-state) does not make — compare iterations per second too.
+thread. Our validator checks all of a step's edges together, 1 sample per edge in the first
+batched call, then 2, 4, … up to 32: an edge whose first collision is at its k-th sample
+costs at most 2k − 1 checks (OMPL, which stops at the first invalid state, pays k) — compare
+iterations per second too.
 
     python benchmarks/planner_overhead.py [--problems hole,silencer] [--seeds 5]
         [--time-limit 10] [--threads 1]
