@@ -121,13 +121,13 @@ class Campaign:
         start = time.perf_counter()
         availability = check_config(self.config, self.options.execution.hpp_python)
         self.check_folder()
-        self._write_machine()
         pending, done = self.plan(availability)
         total = len(pending) + done
         log.info("%d runs: %d done already, %d to run", total, done, len(pending))
         executed = 0
-        if pending:
-            executed = self._execute(pending, done, total)
+        if pending:  # a session that runs nothing (a report rewrite) is not recorded
+            commit = self._write_machine()
+            executed = self._execute(pending, done, total, commit)
         results = self.results()
         csv, _ = write_table(results, self.out) if results else (None, None)
         summary = CampaignSummary(
@@ -138,7 +138,7 @@ class Campaign:
             summary.report = self.finalize(results, availability)
         return summary
 
-    def _execute(self, pending: list[RunSpec], done: int, total: int) -> int:
+    def _execute(self, pending: list[RunSpec], done: int, total: int, commit: str) -> int:
         executor = make_executor(
             self.options.executor, self.options.scheduler, self.options.workers
         )
@@ -152,6 +152,7 @@ class Campaign:
             for data in executor.map_unordered(execute_run, items, options):
                 stderr = data.pop("stderr", "")
                 result = RunResult.from_dict(data)
+                result.commit = commit  # the session's, not HEAD's when the run ended
                 if stderr.strip():
                     (self.store.logs / f"{result.key}.log").write_text(stderr)
                 self.store.save(result)
@@ -184,9 +185,9 @@ class Campaign:
         keys = {r.key for r in self.config.runs()}
         return self.store.load(keys)
 
-    def _write_machine(self) -> None:
+    def _write_machine(self) -> str:
         """``machine.json``: where and with what the runs executed (kept from the first
-        session of the campaign; later sessions add theirs)."""
+        session of the campaign; later sessions add theirs). Returns the session's commit."""
         from .machine import machine_info
 
         file = self.out / "machine.json"
@@ -198,6 +199,7 @@ class Campaign:
         info["workers"] = self.options.workers or os.cpu_count()
         sessions.append(info)
         file.write_text(json.dumps(sessions, indent=1))
+        return str(info["commit"])
 
     def _write_meta(self, availability: Availability) -> None:
         meta = {"skipped": availability.skipped, "versions": availability.versions}

@@ -118,7 +118,7 @@ def render(
         "```",
         "",
     ]
-    out += _machine_section(sessions, availability)
+    out += _machine_section(sessions, availability, results)
     out += _setup_section(results, config, configs, labels)
     out += _key_ratios(results, table, configs, labels, irrt, peers)
     out += ["## Success rates", "", "Share of runs that returned a path within the limit.", ""]
@@ -156,7 +156,9 @@ def _config_of(results: list[RunResult], config_id: str):
     return ProblemConfig.parse(config_id)
 
 
-def _machine_section(sessions: list[dict], availability: Availability) -> list[str]:
+def _machine_section(
+    sessions: list[dict], availability: Availability, results: list[RunResult]
+) -> list[str]:
     m = sessions[0]
     packages = ", ".join(f"{k} {v}" for k, v in (m.get("packages") or {}).items())
     hpp = availability.versions.get("hpp", {}).get("versions", {})
@@ -175,8 +177,23 @@ def _machine_section(sessions: list[dict], availability: Availability) -> list[s
             "sessions (hpp-irrt commit)",
             ", ".join(f"{s.get('started', '?')} (`{s.get('commit', '?')}`)" for s in sessions),
         ],
+        ["runs per hpp-irrt commit", _runs_per_commit(results)],
     ]
     return ["## Machine", "", *_md_table(["", ""], rows)]
+
+
+def _runs_per_commit(results: list[RunResult]) -> str:
+    """Which code ran which runs, e.g. ``abc1234: 600 (ours); not recorded: 480 (hpp, ompl)``."""
+    by_commit: dict[str, list[RunResult]] = {}
+    for r in results:
+        by_commit.setdefault(r.commit, []).append(r)
+    parts = []
+    for commit in sorted(by_commit, key=lambda c: (c == "", c)):
+        runs = by_commit[commit]
+        libraries = ", ".join(sorted({r.library for r in runs}))
+        name = f"`{commit}`" if commit else "not recorded (runs older than per-run commits)"
+        parts.append(f"{name}: {len(runs)} ({libraries})")
+    return "; ".join(parts)
 
 
 def _setup_section(results, config, configs, labels) -> list[str]:
@@ -274,9 +291,10 @@ def _key_ratios(results, table, configs, labels, irrt, peers) -> list[str]:
         "### Collision checks per second: our RRT ÷ OMPL's RRT",
         "",
         "Total checks ÷ total planning time over all runs of the configuration, measured "
-        "in this campaign. Our planners validate edges in batched chunks, so an edge that "
-        "collides early still costs its chunk's checks: their counts include checks OMPL "
-        "(which stops at the first invalid state) never makes.",
+        "in this campaign. Our planners check all of a step's edges in batched calls, one "
+        "sample per edge first, then 2, 4, … up to 32: an edge blocked at its k-th sample "
+        "costs them at most 2k − 1 checks where OMPL (which stops at the first invalid "
+        "state) pays k.",
         "",
     ]
     rows = []

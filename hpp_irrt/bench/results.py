@@ -62,6 +62,7 @@ class RunResult:
     wall_time: float  # whole worker process, outside view (s)
     host: str
     extra: str = "{}"  # JSON: device statistics of IRRT runs, peer specifics
+    commit: str = ""  # hpp-irrt commit of the campaign session that ran it ("" : not recorded)
     path: list[list[float]] = field(default_factory=list, repr=False)
     path_before_shortcut: list[list[float]] = field(default_factory=list, repr=False)
 

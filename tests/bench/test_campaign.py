@@ -27,7 +27,8 @@ DETERMINISTIC = (
 )
 
 
-def test_resumable_skips_finished_runs(tmp_path):
+def test_resumable_skips_finished_runs(tmp_path, monkeypatch):
+    monkeypatch.setenv("HPP_IRRT_COMMIT", "first00")
     campaign = Campaign(small_config(), local_options(tmp_path))
     first = campaign.run()
     assert (first.total, first.already_done, first.executed) == (2, 0, 2)
@@ -38,9 +39,16 @@ def test_resumable_skips_finished_runs(tmp_path):
     # a lost run file is run again, the other one is kept
     key = sorted(results)[0]
     (tmp_path / "runs" / f"{key}.json").unlink()
+    monkeypatch.setenv("HPP_IRRT_COMMIT", "later00")  # the code changed between sessions
     third = Campaign(small_config(), local_options(tmp_path)).run()
     assert (third.already_done, third.executed) == (1, 1)
     assert (tmp_path / "results.csv").read_text().count("\n") == 3  # header + 2 runs
+    # each run carries the commit of the session that ran it; a session that ran nothing
+    # (the second) is not recorded
+    commits = {r.key: r.commit for r in Campaign(small_config(), local_options(tmp_path)).results()}
+    assert commits[key] == "later00" and commits[sorted(results)[1]] == "first00"
+    sessions = json.loads((tmp_path / "machine.json").read_text())
+    assert [s["commit"] for s in sessions] == ["first00", "later00"]
 
 
 def test_folder_of_another_campaign_is_refused(tmp_path):
@@ -100,6 +108,7 @@ def test_report_and_exports_are_written(tmp_path):
     for heading in ("## Machine", "## Key ratios", "## Success rates", "## Re-check"):
         assert heading in text
     assert re.search(r"sessions \(hpp-irrt commit\) \| \d{4}-\d\d-\d\d [\d:]+ \(`\w+`\)", text)
+    assert re.search(rf"runs per hpp-irrt commit \| `\w+`: {summary.total} \(ours\) \|", text)
     if importlib.util.find_spec("pyarrow") is not None:  # Parquet needs pyarrow (test extra)
         pd = pytest.importorskip("pandas")
         assert len(pd.read_parquet(tmp_path / "results.parquet")) == summary.total
