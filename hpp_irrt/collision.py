@@ -9,18 +9,39 @@ Security margin
     Two geometries closer than ``security_margin`` (m) count as colliding. The edge
     validator (:mod:`hpp_irrt.path_validation`) uses it to make discretised edge checks
     *certified*: see :func:`hpp_irrt.path_validation.certified_margin`.
+
+History-free verdicts
+    Pinocchio's ``GeometryData`` enables Coal's cached GJK guess: each query of a pair
+    starts from the previous query's separating direction. Near contact (a tree node
+    stopped against an obstacle) the verdict then depends on which configurations that
+    ``GeometryData`` saw before — and in a parallel batch, on which thread got which
+    configuration. Every checker here turns the cache off, so validity is a function of
+    the configuration alone and a recorded session replays to the same tree.
 """
 
 from __future__ import annotations
 
 import os
 import time
+import warnings
 from dataclasses import dataclass, field
 
+import coal
 import numpy as np
 import pinocchio as pin
 
 from .configuration_space import ConfigurationSpace
+
+
+def history_free(geometry_data: pin.GeometryData, security_margin: float) -> None:
+    """Set the margin of every collision request and make each query independent of the
+    previous ones (no cached GJK guess; see the module docstring)."""
+    for request in geometry_data.collisionRequests:
+        request.security_margin = security_margin
+        request.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
+        with warnings.catch_warnings():  # the flag is deprecated but still read by Coal 3
+            warnings.simplefilter("ignore", DeprecationWarning)
+            request.enable_cached_gjk_guess = False
 
 
 @dataclass
@@ -81,8 +102,7 @@ class CollisionChecker:
         )
         self.pool = pool_type(self.model, geometry_model, self.n_threads)
         for gdata in [self.geometry_data, *self.pool.getGeometryDatas()]:
-            for request in gdata.collisionRequests:
-                request.security_margin = self.security_margin
+            history_free(gdata, self.security_margin)
         self.stats = CollisionStats()
         #: threads used by batched calls (<= n_threads); an interactive session lowers it to
         #: leave a core to the device loop

@@ -1,7 +1,10 @@
+import warnings
+
 import coal
 import numpy as np
 import pinocchio as pin
 
+from hpp_irrt import load_problem
 from hpp_irrt.collision import CollisionChecker
 
 
@@ -46,3 +49,42 @@ def test_valid_checks_bounds(hole):
     checker = hole.checker
     assert not checker.valid(np.array([[1.5, 0.5, 0.5, 0, 0, 0, 1]]))[0]
     assert checker.valid(hole.q_start[None, :])[0]
+
+
+def test_verdicts_near_contact_do_not_depend_on_earlier_queries():
+    """Pinocchio turns on Coal's cached GJK guess; near contact the verdict then depends
+    on the previous query of the pair (and on the thread of a parallel batch), which broke
+    exact session replay. Our checkers turn it off."""
+    problem = load_problem("silencer")
+    margin = problem.security_margin
+    exact = CollisionChecker(problem.space, problem.geometry_model, 0.0, n_threads=1)
+    rng = np.random.default_rng(1)
+    Q = problem.space.sample(rng, 1200)
+    Q = Q[~exact.collisions(Q)][:100]
+    borderline = []  # the robot moved along the contact normal to the margin, ±1e-8 m
+    for q in Q:
+        c = exact.clearance(q)
+        normal = (c.obstacle_point - c.robot_point) / max(c.distance, 1e-12)
+        for eps in (-1e-8, 0.0, 1e-8):
+            qb = q.copy()
+            qb[:3] += (c.distance - margin + eps) * normal
+            borderline.append(qb)
+    borderline = np.array(borderline)
+    others = problem.space.sample(rng, len(borderline))
+
+    def changes(checker: CollisionChecker) -> int:
+        first = checker.collisions(borderline)
+        n = 0
+        for k, q in enumerate(borderline):
+            checker.collisions(others[k : k + 1])  # a query elsewhere, then q again
+            n += int(checker.collisions(q[None, :])[0] != first[k])
+        return n
+
+    ours = CollisionChecker(problem.space, problem.geometry_model, margin, n_threads=1)
+    assert changes(ours) == 0
+    cached = CollisionChecker(problem.space, problem.geometry_model, margin, n_threads=1)
+    for request in cached.pool.getGeometryDatas()[0].collisionRequests:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            request.enable_cached_gjk_guess = True
+    assert changes(cached) > 0, "these configurations are not near enough to contact"
