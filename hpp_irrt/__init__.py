@@ -10,8 +10,6 @@ path / trajectory → animation → viewer.
 True
 """
 
-from .collision import CollisionChecker
-from .configuration_space import ConfigurationSpace
 from .device_loop import DeviceLoopOptions
 from .devices import Device, DeviceError, Dexterity, SimulatedUser, make_device
 from .errors import ConfigurationError, HppIrrtError, ModelError, PlanningError, ProblemError
@@ -19,8 +17,6 @@ from .forces import ForceOptions, Forces
 from .interaction import Feedback, StaticUser, UserState
 from .model import RobotModel, Scene, load_robot, load_scene
 from .optimizers import RandomShortcut, RandomShortcutOptions
-from .path import Path
-from .path_validation import DiscretizedPathValidation, certified_margin
 from .planners import (
     IRRT,
     PLANNERS,
@@ -34,14 +30,18 @@ from .planners import (
     RRTOptions,
     Solution,
 )
+from .planners.termination import ExternalStop, IterationLimit, TerminationCondition, TimeLimit
+from .planners.tree import Tree
 from .problem import Problem, load_problem, shipped_problems
 from .run import RunRecord, make_planner, plan
 from .sampling import SamplingOptions
 from .session import InteractiveSession, SessionResult, replay
 from .session_record import SessionRecord, SessionRecordError
+from .spaces.configuration_space import ConfigurationSpace
 from .steering import SteeringMethod, StraightSteering
-from .termination import ExternalStop, IterationLimit, TerminationCondition, TimeLimit
-from .tree import Tree
+from .steering.path import Path
+from .validation.collision import CollisionChecker
+from .validation.discretized import DiscretizedPathValidation, certified_margin
 
 __version__ = "0.1.0"
 

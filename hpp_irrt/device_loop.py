@@ -37,9 +37,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .configuration_space import ConfigurationSpace
 from .devices.base import Device
 from .devices.errors import DeviceDisconnected
+from .spaces.configuration_space import ConfigurationSpace
 
 log = logging.getLogger(__name__)
 

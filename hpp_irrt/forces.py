@@ -2,7 +2,7 @@
 
 All forces are tangent vectors of the configuration space at the user's configuration
 ``q_user`` (``nv`` values: metres for translations, radians for rotations — see
-:mod:`hpp_irrt.configuration_space`), so that they are right on SE(3) and SE(2).
+:mod:`hpp_irrt.spaces.configuration_space`), so that they are right on SE(3) and SE(2).
 
 Algorithm force ``Fa`` (§3.2.1)
     The label-weighted centre of mass of the ``p`` tree nodes nearest to ``q_user``,
@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .configuration_space import ConfigurationSpace
+from .spaces.configuration_space import ConfigurationSpace
 
 
 @dataclass(frozen=True)

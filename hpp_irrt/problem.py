@@ -41,12 +41,12 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .collision import CollisionChecker
-from .configuration_space import ConfigurationSpace
 from .errors import ConfigurationError, HppIrrtError, ProblemError
 from .model import ROOT_JOINTS, RobotModel, Scene, build_collision_model, load_robot, load_scene
-from .path_validation import DiscretizedPathValidation, certified_margin
 from .resources import cache_dir, package_dirs, problems_dir
+from .spaces.configuration_space import ConfigurationSpace
+from .validation.collision import CollisionChecker
+from .validation.discretized import DiscretizedPathValidation, certified_margin
 
 if sys.version_info >= (3, 11):
     import tomllib

@@ -17,9 +17,9 @@ from typing import Any
 import numpy as np
 
 from .optimizers import RandomShortcut, RandomShortcutOptions
-from .path import Path
 from .planners import PLANNERS, Planner, Solution
 from .problem import Problem
+from .steering.path import Path
 
 log = logging.getLogger(__name__)
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .configuration_space import ConfigurationSpace
+from .spaces.configuration_space import ConfigurationSpace
 
 
 @dataclass(frozen=True)

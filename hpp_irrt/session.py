@@ -30,11 +30,11 @@ from .device_loop import DeviceLog, DeviceLoop, DeviceLoopOptions
 from .devices import Device, DeviceError, check_device
 from .interaction import Feedback, UserState
 from .optimizers import RandomShortcut
-from .path import Path
 from .planners import IRRT, IRRTOptions, Solution
+from .planners.termination import AnyOf, ExternalStop, TerminationCondition, TimeLimit
 from .problem import Problem
 from .session_record import SessionRecord, tree_digest
-from .termination import AnyOf, ExternalStop, TerminationCondition, TimeLimit
+from .steering.path import Path
 
 log = logging.getLogger(__name__)
 

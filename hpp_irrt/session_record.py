@@ -26,9 +26,9 @@ from .errors import HppIrrtError
 from .forces import ForceOptions
 from .interaction import InteractionEvent, UserState
 from .planners import IRRTOptions
+from .planners.tree import Tree
 from .problem import Problem, load_problem
 from .sampling import SamplingOptions
-from .tree import Tree
 
 FORMAT_VERSION = 1
 

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from hpp_irrt import Problem, load_robot, load_scene
-from hpp_irrt.collision import CollisionChecker
 from hpp_irrt.resources import robots_dir
 from hpp_irrt.scene_generators import generate
+from hpp_irrt.validation.collision import CollisionChecker
 
 FINER = 10  # re-check paths at a resolution this many times finer than the planner's
 
@@ -42,7 +42,7 @@ def assert_path_collision_free(
 ) -> None:
     """Re-check a path at ``resolution / finer`` with no security margin (and that it joins
     the problem's start and goal when ``ends``)."""
-    from hpp_irrt.path import Path as CPath
+    from hpp_irrt.steering.path import Path as CPath
 
     path = CPath(problem.space, waypoints)
     Q = path.sample(problem.resolution / finer)

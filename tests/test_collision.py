@@ -5,7 +5,7 @@ import numpy as np
 import pinocchio as pin
 
 from hpp_irrt import load_problem
-from hpp_irrt.collision import CollisionChecker
+from hpp_irrt.validation.collision import CollisionChecker
 
 
 def direct_coal(problem, q):

@@ -4,9 +4,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hpp_irrt.configuration_space import ConfigurationSpace
 from hpp_irrt.forces import ForceOptions, compute_forces, label_weights
 from hpp_irrt.model import make_root_joint
+from hpp_irrt.spaces.configuration_space import ConfigurationSpace
 
 
 def space_of(kind):

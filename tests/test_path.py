@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from hpp_irrt.path import Path
+from hpp_irrt.steering.path import Path
 
 
 def test_eval_length_extract_derivative(hole):

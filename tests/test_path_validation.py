@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from hpp_irrt.collision import CollisionChecker
-from hpp_irrt.path_validation import DiscretizedPathValidation, certified_margin
+from hpp_irrt.validation.collision import CollisionChecker
+from hpp_irrt.validation.discretized import DiscretizedPathValidation, certified_margin
 from tests.conftest import assert_path_collision_free
 
 

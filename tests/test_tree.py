@@ -1,6 +1,6 @@
 import numpy as np
 
-from hpp_irrt.tree import Tree
+from hpp_irrt.planners.tree import Tree
 
 
 def test_nearest_and_k_nearest_match_brute_force(hole):

@@ -112,7 +112,7 @@ def _describe_exit(code: int) -> str:
 def _length(spec: RunSpec, waypoints) -> float | None:
     if not waypoints:
         return None
-    from ..path import Path as CPath
+    from ..steering.path import Path as CPath
     from .recheck import _problem
 
     problem, _ = _problem(spec.problem.name, spec.problem.parameters)

@@ -2,7 +2,7 @@
 
 Every planner's final path (ours, OMPL's, HPP's) is sampled every ``resolution / finer`` of
 the metric (HPP's: at its own ``Path.eval`` samples, as dense) and checked with a
-:class:`~hpp_irrt.collision.CollisionChecker` with **no** security margin. Planners that
+:class:`~hpp_irrt.validation.CollisionChecker` with **no** security margin. Planners that
 validate edges only at discrete samples can return paths that graze obstacles between
 them; the verdict says so, with the deepest penetration found (Coal's signed distance).
 """
@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..collision import CollisionChecker
-from ..path import Path
 from ..problem import Problem, load_problem
+from ..steering.path import Path
+from ..validation.collision import CollisionChecker
 
 #: Re-check resolution: this many times finer than the problem's.
 FINER = 10

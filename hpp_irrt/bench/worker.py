@@ -40,8 +40,8 @@ def run_ours(spec: RunSpec, problem: Problem) -> dict[str, Any]:
     import time
 
     from ..optimizers import RandomShortcut
+    from ..planners.termination import IterationLimit, TimeLimit
     from ..run import make_planner
-    from ..termination import IterationLimit, TimeLimit
 
     extra: dict[str, Any] = {}
     limit = IterationLimit(spec.iteration_limit) if spec.iteration_limit else None

@@ -38,8 +38,8 @@ from .simulated_user import DEXTERITIES, Dexterity, SimulatedUser
 from .spacemouse_device import SpaceMouseDevice, SpaceMouseOptions
 
 if TYPE_CHECKING:
-    from ..configuration_space import ConfigurationSpace
     from ..problem import Problem
+    from ..spaces.configuration_space import ConfigurationSpace
 
 log = logging.getLogger(__name__)
 

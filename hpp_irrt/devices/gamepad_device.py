@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from ..configuration_space import ConfigurationSpace
+from ..spaces.configuration_space import ConfigurationSpace
 from .errors import DeviceDisconnected, DeviceError, import_optional
 from .notebook_device import INSTALL_HINT
 from .rate_device import RateDevice, axis_index, check_speeds

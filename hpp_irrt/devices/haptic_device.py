@@ -41,8 +41,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ..configuration_space import ConfigurationSpace
 from ..errors import ConfigurationError
+from ..spaces.configuration_space import ConfigurationSpace
 from .base import Device, DeviceSample
 from .errors import DeviceError
 from .rate_integrator import axis_matrix

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from ..configuration_space import ConfigurationSpace
+from ..spaces.configuration_space import ConfigurationSpace
 from .errors import DeviceError, import_optional
 from .rate_device import RateDevice, axis_index, check_speeds
 from .rate_integrator import AXES

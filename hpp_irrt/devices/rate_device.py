@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from ..configuration_space import ConfigurationSpace
+from ..spaces.configuration_space import ConfigurationSpace
 from .base import Device, DeviceSample
 from .errors import DeviceError
 from .rate_integrator import AXES, RateIntegrator, axis_matrix

@@ -39,8 +39,8 @@ import logging
 import numpy as np
 import pinocchio as pin
 
-from ..configuration_space import ConfigurationSpace
 from ..errors import ConfigurationError
+from ..spaces.configuration_space import ConfigurationSpace
 from .errors import DeviceError
 
 log = logging.getLogger(__name__)

@@ -21,7 +21,7 @@ from typing import IO
 
 import numpy as np
 
-from ..configuration_space import ConfigurationSpace
+from ..spaces.configuration_space import ConfigurationSpace
 from .base import Device, DeviceSample
 from .errors import DeviceError
 

@@ -53,8 +53,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..configuration_space import ConfigurationSpace
 from ..errors import ConfigurationError
+from ..spaces.configuration_space import ConfigurationSpace
 from .base import Device, DeviceSample
 from .errors import DeviceError
 

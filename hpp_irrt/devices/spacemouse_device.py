@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from ..configuration_space import ConfigurationSpace
+from ..spaces.configuration_space import ConfigurationSpace
 from .base import DeviceSample
 from .errors import DeviceDisconnected, DeviceError, DeviceUnavailable
 from .rate_device import RateDevice

@@ -40,7 +40,7 @@ def animate(
 ) -> Animation:
     """Walking animation of the ``human`` model along a planar root path.
 
-    ``path``: a :class:`hpp_irrt.path.Path` (its ``.waypoints``), an ``(N, 4)`` array of
+    ``path``: a :class:`hpp_irrt.steering.Path` (its ``.waypoints``), an ``(N, 4)`` array of
     planar configurations ``[x, y, cos θ, sin θ]``, an ``(N, 3)`` array of ``(x, y, θ)``, an
     ``(N, 2)`` array of positions with ``root_joint="translation2d"`` (heading along the
     walking direction), or a :class:`RootTrajectory` already timed. ``library`` defaults to

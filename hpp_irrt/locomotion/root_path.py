@@ -2,7 +2,7 @@
 
 A root configuration is a Pinocchio planar-joint configuration ``[x, y, cos θ, sin θ]``
 (nq 4, nv 3, tangent ``(v_x, v_y, ω)`` in the body frame). Paths arrive as a
-:class:`hpp_irrt.path.Path` (anything with ``.waypoints``), an ``(N, 4)`` array of planar
+:class:`hpp_irrt.steering.Path` (anything with ``.waypoints``), an ``(N, 4)`` array of planar
 configurations, an ``(N, 3)`` array of ``(x, y, θ)`` or, for a ``translation2d`` root, an
 ``(N, 2)`` array of positions whose heading is derived from the walking direction.
 

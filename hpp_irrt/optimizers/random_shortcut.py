@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..path import Path
 from ..problem import Problem
+from ..steering.path import Path
 
 
 @dataclass

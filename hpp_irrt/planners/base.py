@@ -19,10 +19,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..errors import PlanningError
-from ..path import Path
 from ..problem import Problem
-from ..termination import AnyOf, ExternalStop, TerminationCondition, TimeLimit
-from ..tree import Tree
+from ..steering.path import Path
+from .termination import AnyOf, ExternalStop, TerminationCondition, TimeLimit
+from .tree import Tree
 
 log = logging.getLogger(__name__)
 

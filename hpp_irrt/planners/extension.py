@@ -23,7 +23,7 @@ import numpy as np
 
 from ..problem import Problem
 from ..steering import SteeringMethod
-from ..tree import Tree
+from .tree import Tree
 
 
 class Extension(IntEnum):

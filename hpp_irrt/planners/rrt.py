@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..steering import StraightSteering
-from ..tree import Tree
 from .base import Planner
 from .extension import ExtensionRound, extend
+from .tree import Tree
 
 
 @dataclass

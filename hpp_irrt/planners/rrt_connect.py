@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..steering import StraightSteering
-from ..tree import Tree
 from .base import Planner
 from .extension import extend
+from .tree import Tree
 
 
 @dataclass

@@ -23,9 +23,9 @@ from meshcat.animation import Animation
 from pinocchio.visualize import MeshcatVisualizer
 
 from ..model import build_visual_model
-from ..path import Path
+from ..planners.tree import Tree
 from ..problem import Problem
-from ..tree import Tree
+from ..steering.path import Path
 from .colors import colormap
 from .server import shared_visualizer
 

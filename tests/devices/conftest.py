@@ -6,8 +6,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hpp_irrt.configuration_space import ConfigurationSpace
 from hpp_irrt.model import make_root_joint
+from hpp_irrt.spaces.configuration_space import ConfigurationSpace
 
 
 def space_of(kind: str, bound: float = 1.0, weight: float = 0.2) -> ConfigurationSpace:

@@ -5,8 +5,8 @@ import pytest
 
 from hpp_irrt import RRT, IterationLimit, PlanningError, RRTOptions, TimeLimit, load_problem
 from hpp_irrt.planners.extension import Extension, extend
+from hpp_irrt.planners.tree import Tree
 from hpp_irrt.steering import StraightSteering
-from hpp_irrt.tree import Tree
 from tests.conftest import assert_path_collision_free
 
 

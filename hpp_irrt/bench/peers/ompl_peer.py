@@ -21,7 +21,7 @@ resolution
 validity
     In bounds, then one ``pinocchio.computeCollisions`` call (stop at the first collision)
     on *our* Pinocchio model and geometry model, with the problem's **security margin** set
-    on every collision request, as :class:`hpp_irrt.collision.CollisionChecker` does.
+    on every collision request, as :class:`hpp_irrt.validation.CollisionChecker` does.
 
 Seeding: ``ompl.util.RNG.setSeed`` only works before OMPL's first random generator exists
 (call :func:`seed_ompl` first thing in a fresh process), and OMPL replaces seed 0 by 1, so

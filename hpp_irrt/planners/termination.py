@@ -11,10 +11,10 @@ import time
 from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING
 
-from .errors import PlanningError
+from ..errors import PlanningError
 
 if TYPE_CHECKING:
-    from .planners.base import Planner
+    from .base import Planner
 
 
 class TerminationCondition(ABC):

@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .errors import ConfigurationError, ProblemError
+from ..errors import ConfigurationError, ProblemError
 
 log = logging.getLogger(__name__)
 

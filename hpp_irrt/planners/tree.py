@@ -3,7 +3,7 @@
 Nodes live in one ``(capacity, nq)`` array that doubles when full, so adding a node is
 O(1). Nearest-neighbour queries are exact and never loop over nodes in Python: small trees
 are searched by one vectorised distance computation, larger ones through a KD-tree on a
-Euclidean embedding that bounds the metric from below (:mod:`hpp_irrt.nearest`).
+Euclidean embedding that bounds the metric from below (:mod:`hpp_irrt.spaces.nearest`).
 
 Labels (paper §3.2.6) are per-node arrays: ``collisions`` (extensions from this node that
 met an obstacle), ``extensions`` (attempts), ``goal_distance`` (metric distance to the goal).
@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .configuration_space import ConfigurationSpace
-from .nearest import NearestNeighbours
+from ..spaces.configuration_space import ConfigurationSpace
+from ..spaces.nearest import NearestNeighbours
 
 
 class Tree:

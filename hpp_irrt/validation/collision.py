@@ -7,8 +7,8 @@ for clearance. Nothing loops over collision pairs in Python.
 
 Security margin
     Two geometries closer than ``security_margin`` (m) count as colliding. The edge
-    validator (:mod:`hpp_irrt.path_validation`) uses it to make discretised edge checks
-    *certified*: see :func:`hpp_irrt.path_validation.certified_margin`.
+    validator (:mod:`hpp_irrt.validation.discretized`) uses it to make discretised edge checks
+    *certified*: see :func:`hpp_irrt.validation.certified_margin`.
 
 History-free verdicts
     Pinocchio's ``GeometryData`` enables Coal's cached GJK guess: each query of a pair
@@ -30,7 +30,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from .configuration_space import ConfigurationSpace
+from ..spaces.configuration_space import ConfigurationSpace
 
 
 def history_free(geometry_data: pin.GeometryData, security_margin: float) -> None:

@@ -26,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..spaces.configuration_space import ConfigurationSpace
 from .collision import CollisionChecker
-from .configuration_space import ConfigurationSpace
 
 
 def certified_margin(resolution: float, robot_radius: float, rotation_weight: float) -> float:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .configuration_space import ConfigurationSpace
+from ..spaces.configuration_space import ConfigurationSpace
 
 
 class Path:

@@ -1,6 +1,6 @@
 """Exact nearest-neighbour search under the configuration metric, sublinear in the tree size.
 
-The metric ``d² = ‖W·Δv‖² + w²θ²`` (:mod:`hpp_irrt.configuration_space`) is not Euclidean,
+The metric ``d² = ‖W·Δv‖² + w²θ²`` (:mod:`hpp_irrt.spaces.configuration_space`) is not Euclidean,
 but it is bounded below by a Euclidean distance in an embedding of the configurations:
 
 - vector coordinates, weighted: ``x ↦ W·x``;

@@ -2,7 +2,7 @@
 
 :class:`StraightSteering` joins configurations by the geodesic of the configuration space
 (a straight translation with a rotation about a fixed axis, see
-:mod:`hpp_irrt.configuration_space`). ``extend`` cuts it at the RRT step ε — the
+:mod:`hpp_irrt.spaces.configuration_space`). ``extend`` cuts it at the RRT step ε — the
 "classical extension" of the paper. The locomotion planners add a curvature-bounded
 Bézier steering method for the character's bounding box.
 """
@@ -13,7 +13,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from .configuration_space import ConfigurationSpace
+from ..spaces.configuration_space import ConfigurationSpace
 
 
 class SteeringMethod(ABC):

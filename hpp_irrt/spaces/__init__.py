@@ -1,0 +1,5 @@
+"""Configuration spaces: Lie-group arithmetic and sampling, distances, nearest neighbours."""
+
+from .configuration_space import ConfigurationSpace
+
+__all__ = ["ConfigurationSpace"]
