@@ -1,8 +1,12 @@
-"""Planning problems: robot, scene, bounds, start and goal — and the TOML files describing them.
+"""Planning problems: robot, scene, bounds and parts; queries; the TOML files describing them.
 
-A :class:`Problem` is HPP's ``Problem``: it owns the configuration space, the validity
-checker and the path validation that planners use, and it checks its query (start and goal
-inside the bounds and collision free) when it is built.
+A :class:`Problem` is HPP's ``Problem``: the configuration space of a robot among
+obstacles and the parts planners use — the validity checker, the steering method (local
+paths), the distance and the path validation. It is reusable across queries. A
+:class:`Query` is a start and an optional goal (goal-less planners, such as the interactive
+locomotion planner, track a moving target instead); ``Problem.make_query`` checks one
+(inside the bounds and collision free). A problem file's ``[start]`` / ``[goal]`` give the
+problem's default query, ``problem.query``.
 
 Problem files (``scenes/problems/<name>.toml``; a user's own file is loaded the same way)::
 
@@ -26,6 +30,10 @@ Problem files (``scenes/problems/<name>.toml``; a user's own file is loaded the 
     [planner]                              # optional defaults
     resolution = 0.01
     extend_step = 0.2
+    steering = "straight"                  # straight | bezier (planar roots)
+    distance = "weighted"                  # weighted | forward (planar roots)
+    # [planner.bezier] max_curvature = 1.33     (1/m)
+    # [planner.forward] rotation_weight = 1.5, backward = 3.0, lateral = 5.0
     [guide]                                # optional path for a simulated user
     waypoints = [{xyz = [-0.7, 0.5, 0.5]}, {xyz = [0.7, -0.5, -0.5]}]
 """
@@ -35,6 +43,7 @@ from __future__ import annotations
 import hashlib
 import logging
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -45,6 +54,9 @@ from .errors import ConfigurationError, HppIrrtError, ProblemError
 from .model import ROOT_JOINTS, RobotModel, Scene, build_collision_model, load_robot, load_scene
 from .resources import cache_dir, package_dirs, problems_dir
 from .spaces.configuration_space import ConfigurationSpace
+from .spaces.distances import Distance, make_distance
+from .steering import SteeringMethod, make_steering
+from .steering.point_speed import lever_arms
 from .validation.collision import CollisionChecker
 from .validation.discretized import DiscretizedPathValidation, certified_margin
 
@@ -58,21 +70,33 @@ log = logging.getLogger(__name__)
 _TRANSLATION_DIMS = {"freeflyer": 3, "planar": 2, "translation2d": 2}
 
 
+@dataclass(frozen=True)
+class Query:
+    """A start configuration and an optional goal (``None``: goal-less planning)."""
+
+    start: np.ndarray
+    goal: np.ndarray | None = None
+
+
 class Problem:
-    """A planning query with everything needed to solve it.
+    """A robot among obstacles, with the parts planners use, and a default query.
 
     Args:
         robot: the robot model.
         scene: the obstacles.
         lower, upper: bounds of the root joint's translation (3 values for a free flyer,
             2 for planar and translation2d), metres.
-        start, goal: configurations (validated: size, NaN, unit rotations, bounds, collisions).
+        start, goal: the default query (validated: size, NaN, unit rotations, bounds,
+            collisions); ``goal=None`` for goal-less planning.
         name: a name for reports.
-        resolution: edge discretisation step, metric units.
+        resolution: validation resolution, natural-metric metres.
         extend_step: RRT extension length ε, metric units.
-        rotation_weight: metres per radian in the metric (default: the robot's radius).
-        security_margin: collision margin (m); ``None`` means :func:`certified_margin`, which
-            makes discretised edges collision free between samples too.
+        rotation_weight: metres per radian in the natural metric (default: the robot's
+            radius).
+        security_margin: collision margin (m); ``None`` means :func:`certified_margin`,
+            which makes discretised edges collision free between samples too.
+        steering: ``"straight"`` | ``"bezier"``, or a dict ``{"kind": ..., options}``.
+        distance: ``"weighted"`` (the natural metric) | ``"forward"``, or a dict.
         guide: optional waypoints (N, nq) a simulated user follows (may collide).
         reference: optional known collision-free waypoints (proof of solvability).
         source: the problem file, if any.
@@ -94,6 +118,8 @@ class Problem:
         extend_step: float = 0.2,
         rotation_weight: float | None = None,
         security_margin: float | None = None,
+        steering: str | dict[str, Any] = "straight",
+        distance: str | dict[str, Any] = "weighted",
         guide: np.ndarray | None = None,
         reference: np.ndarray | None = None,
         source: Path | None = None,
@@ -103,28 +129,53 @@ class Problem:
         self.name, self.description = name, description
         self.source = source
         self.parameters = dict(parameters or {})
-        if not resolution > 0:
+        if not (np.isfinite(resolution) and resolution > 0):
             raise ProblemError(f"{name}: resolution must be > 0, got {resolution}")
-        if not extend_step > 0:
+        if not (np.isfinite(extend_step) and extend_step > 0):
             raise ProblemError(f"{name}: extend_step must be > 0, got {extend_step}")
         self.resolution, self.extend_step = float(resolution), float(extend_step)
         self.radius = robot.radius(horizontal=robot.root_joint != "freeflyer")
         self.rotation_weight = float(rotation_weight or max(self.radius, 1e-3))
         full_lower, full_upper = self._full_bounds(lower, upper)
-        self.space = ConfigurationSpace(robot.model, full_lower, full_upper, self.rotation_weight)
+        try:
+            arms = lever_arms(robot.model, robot.collision_model)
+        except HppIrrtError as exc:
+            raise type(exc)(f"{name}: {exc}") from exc
+        self.space = ConfigurationSpace(
+            robot.model, full_lower, full_upper, self.rotation_weight, lever_arms=arms
+        )
         if security_margin is None:
-            security_margin = certified_margin(self.resolution, self.radius, self.rotation_weight)
+            security_margin = certified_margin(self.resolution, self.space.point_speed)
+        if not (np.isfinite(security_margin) and security_margin >= 0):
+            raise ProblemError(f"{name}: security_margin must be >= 0, got {security_margin}")
         self.security_margin = float(security_margin)
         self.geometry_model = build_collision_model(robot, scene)
         self.checker = CollisionChecker(self.space, self.geometry_model, self.security_margin)
-        self.path_validation = DiscretizedPathValidation(self.space, self.checker, self.resolution)
-        self.q_start = self.check_query(start, "start")
-        self.q_goal = None if goal is None else self.check_query(goal, "goal")
+        self.path_validation = DiscretizedPathValidation(self.checker, self.resolution)
+        self.steering: SteeringMethod = make_steering(self.space, _spec(steering, name))
+        self.distance: Distance = make_distance(self.space, _spec(distance, name))
+        start = self.check_query(start, "start")
+        self.query = Query(start, None if goal is None else self.check_query(goal, "goal"))
         self.guide = None if guide is None else self._check_waypoints(guide, "guide")
         self.reference = (
             None if reference is None else self._check_waypoints(reference, "reference")
         )
         self.checker.stats.reset()
+
+    @property
+    def q_start(self) -> np.ndarray:
+        """Start of the default query."""
+        return self.query.start
+
+    @property
+    def q_goal(self) -> np.ndarray | None:
+        """Goal of the default query (``None`` if goal-less)."""
+        return self.query.goal
+
+    def make_query(self, start, goal=None) -> Query:
+        """A checked :class:`Query` on this problem (``goal=None``: goal-less)."""
+        start = self.check_query(start, "start")
+        return Query(start, None if goal is None else self.check_query(goal, "goal"))
 
     @property
     def root_joint(self) -> str:
@@ -188,6 +239,15 @@ class Problem:
 
 
 # -- problem files --------------------------------------------------------------------------
+
+
+def _spec(spec: str | dict[str, Any], name: str) -> dict[str, Any]:
+    """``"bezier"`` → ``{"kind": "bezier"}``; dicts are copied."""
+    if isinstance(spec, str):
+        return {"kind": spec}
+    if isinstance(spec, dict):
+        return dict(spec)
+    raise ProblemError(f"{name}: a steering method or distance is a name or a table, got {spec!r}")
 
 
 def shipped_problems() -> list[str]:
@@ -333,6 +393,12 @@ def load_problem(
         "rotation_weight": robot_table.get("rotation_weight"),
         "security_margin": planner.get("security_margin"),
     }
+    for part, default in (("steering", "straight"), ("distance", "weighted")):
+        kind = planner.get(part, default)
+        table = planner.get(kind, {}) if isinstance(kind, str) else {}
+        if not isinstance(table, dict):
+            raise ProblemError(f"{source}: [planner.{kind}] must be a table, got {table!r}")
+        kwargs[part] = {"kind": kind, **table} if isinstance(kind, str) else kind
     kwargs.update(options)
     extras = {}
     for key in ("guide", "reference"):

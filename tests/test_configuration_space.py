@@ -19,7 +19,7 @@ KINDS = ["freeflyer", "planar", "translation2d"]
 def test_vectorised_distances_equal_pinocchio_difference(kind):
     space = space_of(kind)
     Q = space.sample(np.random.default_rng(1), 60)
-    D = space.pairwise_distances(Q[:7], Q)
+    D = space.metric.pairwise(Q[:7], Q)
     for i in range(7):
         for j in range(len(Q)):
             v = pin.difference(space._steer, Q[i], Q[j])

@@ -40,11 +40,12 @@ def test_kd_tree_queries_are_exact_on_big_trees(hole):
         tree.add_many(space.sample(rng, 1500), np.zeros(1500, dtype=int))
         queries = np.concatenate([space.sample(rng, 40), tree.nodes[rng.integers(0, len(tree), 5)]])
         idx, dist = tree.nearest_many(queries)
-        D = space.pairwise_distances(queries, tree.nodes)
-        np.testing.assert_allclose(dist, D.min(axis=1), atol=1e-7)
+        D = space.metric.pairwise(tree.nodes, queries).T
+        np.testing.assert_array_equal(dist, D.min(axis=1))  # the same formula: bit-exact
+        np.testing.assert_array_equal(idx, D.argmin(axis=1))
         k_idx, k_dist = tree.k_nearest(queries[0], 10)
-        np.testing.assert_allclose(k_dist, np.sort(D[0])[:10], atol=1e-7)
-    assert tree._index.built > 0
+        np.testing.assert_array_equal(k_dist, np.sort(D[0])[:10])
+    assert tree._index.indexed > 0 and len(tree._index._blocks) > 1
 
 
 def test_kd_tree_on_the_planar_space():
@@ -57,6 +58,24 @@ def test_kd_tree_on_the_planar_space():
     tree.add_many(space.sample(rng, 5000), np.zeros(5000, dtype=int))
     queries = space.sample(rng, 50)
     _, dist = tree.nearest_many(queries)
-    np.testing.assert_allclose(
-        dist, space.pairwise_distances(queries, tree.nodes).min(axis=1), atol=1e-7
-    )
+    np.testing.assert_array_equal(dist, space.metric.pairwise(tree.nodes, queries).min(axis=0))
+
+
+def test_near_ties_are_resolved_exactly(hole):
+    """Nodes 1e-7 m apart: the brute-force and KD-tree paths rank them as row-wise
+    distances do (no cancellation in the pairwise formula)."""
+    space = hole.space
+    rng = np.random.default_rng(10)
+    base = space.sample(rng, 1)[0]
+    offsets = rng.normal(size=(3000, 3)) * 1e-7
+    Q = np.repeat(base[None, :], 3000, axis=0)
+    Q[:, :3] += offsets
+    tree = Tree(space, Q[0])
+    tree.add_many(Q[1:], np.zeros(2999, dtype=int))
+    queries = Q[rng.integers(0, 3000, 20)].copy()
+    queries[:, :3] += rng.normal(size=(20, 3)) * 1e-7
+    idx, dist = tree.nearest_many(queries)
+    rows = space.metric.rows(tree.nodes[idx], queries)
+    np.testing.assert_array_equal(dist, rows)
+    exact = np.array([np.min(space.metric.to_many(q, tree.nodes)) for q in queries])
+    np.testing.assert_array_equal(dist, exact)

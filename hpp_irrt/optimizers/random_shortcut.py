@@ -1,10 +1,11 @@
 """Random shortcut (Geraerts & Overmars 2007): replace random sub-paths by direct edges.
 
-Each round draws ``batch_size`` random pairs of arc lengths ``s0 < s1`` on the path, validates
-the direct edges ``q(s0) → q(s1)`` in one batched call, and applies the valid one that
-shortens the path most. Validation is the problem's, so the result stays collision free
-(certified, like the planners' edges). Random draws use the optimizer's own seeded
-generator.
+Each round draws ``batch_size`` random pairs of parameters ``s0 < s1`` on the path, joins
+``q(s0) → q(s1)`` with the steering method (the problem's, or the one given), validates those
+local paths in one batched call, and applies the valid one that shortens the path most. The
+pieces kept are extracted from the path's own local paths, so a shortcut of a Bézier path
+stays a Bézier path; validation is the problem's, so the result stays collision free.
+Random draws use the optimizer's own seeded generator.
 """
 
 from __future__ import annotations
@@ -14,7 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import PlanningError
 from ..problem import Problem
+from ..rng import make_rng
+from ..steering.base import SteeringMethod
 from ..steering.path import Path
 
 
@@ -39,14 +43,27 @@ class RandomShortcut:
     """Shortens paths by random shortcuts."""
 
     def __init__(
-        self, problem: Problem, options: RandomShortcutOptions | None = None, seed: int = 0
+        self,
+        problem: Problem,
+        options: RandomShortcutOptions | None = None,
+        seed: int = 0,
+        *,
+        steering: SteeringMethod | None = None,
+        validation=None,
     ) -> None:
         self.problem = problem
         self.options = options or RandomShortcutOptions()
-        self.rng = np.random.default_rng(seed)
+        self.rng = make_rng(seed, "RandomShortcut")
+        self.steering = steering if steering is not None else problem.steering
+        self.validation = validation if validation is not None else problem.path_validation
 
-    def optimize(self, path: Path) -> Path:
+    def optimize(self, path: Path | None) -> Path:
         """A path no longer than ``path`` with the same end points."""
+        if not isinstance(path, Path):
+            raise PlanningError(
+                f"RandomShortcut.optimize needs a Path, got {type(path).__name__} (did the "
+                "planner solve? check solution.solved before optimising)"
+            )
         opts = self.options
         deadline = time.perf_counter() + opts.time_limit if opts.time_limit else float("inf")
         for _ in range(opts.rounds):
@@ -54,16 +71,16 @@ class RandomShortcut:
                 break
             s = np.sort(self.rng.uniform(0.0, path.length, size=(opts.batch_size, 2)), axis=1)
             Q0, Q1 = path.eval_many(s[:, 0]), path.eval_many(s[:, 1])
-            result = self.problem.path_validation.validate_edges(Q0, Q1)
-            gain = np.where(result.valid, (s[:, 1] - s[:, 0]) - result.length, -np.inf)
-            best = int(np.argmax(gain))
-            if gain[best] < opts.min_gain:
+            links, joined = self.steering.steer(Q0, Q1)
+            gain = np.where(joined, (s[:, 1] - s[:, 0]) - links.length, -np.inf)
+            order = np.flatnonzero(gain >= opts.min_gain)
+            if order.size == 0:
                 continue
+            valid = self.validation.validate(links.take(order)).valid
+            if not valid.any():
+                continue
+            best = int(order[valid][np.argmax(gain[order][valid])])
             s0, s1 = s[best]
-            before = path.waypoints[path.cumulative < s0]
-            after = path.waypoints[path.cumulative > s1]
-            path = Path(
-                self.problem.space,
-                np.concatenate([before, Q0[best : best + 1], Q1[best : best + 1], after]),
-            )
+            link = Path(self.problem.space, local_paths=links.take(np.array([best])))
+            path = Path.concatenate([path.extract(0.0, s0), link, path.extract(s1, path.length)])
         return path

@@ -1,8 +1,15 @@
 """The planner interface: ``start_solve`` / ``step`` / ``finish_solve``, and ``solve``.
 
+A planner works on a :class:`~hpp_irrt.problem.Problem` (robot space, collision checking)
+and a :class:`~hpp_irrt.problem.Query` (start, goal or none), with three pluggable parts
+that default to the problem's: the steering method (local paths), the distance (nearest
+neighbours, labels) and the path validation (longest valid prefix of a local path).
+
 A planner is interruptible between steps: ``solve`` checks its termination condition
 after every ``step()``, and ``interrupt()`` (thread-safe) makes the running ``solve`` return
-after the current step with everything built so far (trees, statistics).
+after the current step with everything built so far (trees, statistics). The first step of
+a planner with a goal tries the direct local path from start to goal, as HPP and OMPL do: a
+query whose direct path is free is solved at once.
 """
 
 from __future__ import annotations
@@ -19,7 +26,11 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..errors import PlanningError
-from ..problem import Problem
+from ..problem import Problem, Query
+from ..rng import check_seed
+from ..spaces.distances import Distance
+from ..steering.base import SteeringMethod
+from ..steering.local_path import LocalPaths
 from ..steering.path import Path
 from .termination import AnyOf, ExternalStop, TerminationCondition, TimeLimit
 from .tree import Tree
@@ -58,22 +69,45 @@ class Planner(ABC):
     """Base class of the planners.
 
     Args:
-        problem: the query, configuration space, checker and path validation.
+        problem: configuration space, collision checking and the default parts.
         options: the planner's options dataclass (``Options``), defaults if ``None``.
-        seed: seed of the planner's own ``numpy.random.Generator``.
+        seed: seed of the planner's own ``numpy.random.Generator`` (integer >= 0).
+        query: start and goal (default: the problem's own query).
+        steering, distance, validation: parts replacing the problem's.
     """
 
     name: ClassVar[str] = "planner"
     Options: ClassVar[type] = object
+    #: whether the planner needs a goal (RRT-like planners do; goal-less IRRT does not)
+    needs_goal: ClassVar[bool] = True
 
-    def __init__(self, problem: Problem, options: Any = None, seed: int = 0) -> None:
+    def __init__(
+        self,
+        problem: Problem,
+        options: Any = None,
+        seed: int = 0,
+        *,
+        query: Query | None = None,
+        steering: SteeringMethod | None = None,
+        distance: Distance | None = None,
+        validation: Any = None,
+    ) -> None:
         self.problem = problem
         self.options = options if options is not None else self.Options()
-        self.seed = int(seed)
+        self.seed = check_seed(seed, self.name)
+        self.query = query if query is not None else problem.query
+        if self.needs_goal and self.query.goal is None:
+            raise PlanningError(
+                f"{self.name} needs a goal: problem {problem.name!r} has none (add a [goal] "
+                "table to its file, or pass query=problem.make_query(start, goal))"
+            )
+        self.steering = steering if steering is not None else problem.steering
+        self.distance = distance if distance is not None else problem.distance
+        self.validation = validation if validation is not None else problem.path_validation
         self.rng = np.random.default_rng(self.seed)
         self.stats = PlannerStats()
         self.trees: list[Tree] = []
-        self._solution: np.ndarray | None = None  # waypoints
+        self._solution: Path | None = None
         self._stop = threading.Event()
         self._started = False
         self._t0 = 0.0
@@ -84,6 +118,39 @@ class Planner(ABC):
     def extend_step(self) -> float:
         step = getattr(self.options, "extend_step", None)
         return float(step if step is not None else self.problem.extend_step)
+
+    # -- trees and paths -------------------------------------------------------------------
+    def new_tree(self, root: np.ndarray, from_goal: bool = False) -> Tree:
+        """A tree for this planner's parts; one grown from the goal ranks its nodes by
+        ``d(q → node)`` (the way the solution runs) and steers reversed local paths."""
+        distance = self.distance.reversed() if from_goal else self.distance
+        return Tree(self.problem.space, root, distance, self.steering.n_params)
+
+    def tree_path(self, tree: Tree, i: int, steering: SteeringMethod | None = None) -> Path:
+        """The path from the root of ``tree`` to node ``i``, along the stored edges."""
+        chain = tree.path_to_root(i)
+        nodes = tree.nodes[chain]
+        if len(chain) == 1:
+            return Path(self.problem.space, nodes)
+        steering = steering or self.steering
+        paths = steering.paths(nodes[:-1], nodes[1:], tree.params[chain[1:]])
+        return Path(self.problem.space, local_paths=paths)
+
+    def join(self, start_tree: Tree, i: int, link: LocalPaths, goal_tree: Tree, j: int) -> Path:
+        """Start-tree path to node ``i``, the local path ``link`` (forward, ``i → j``), then
+        the goal-tree path from node ``j`` back to the goal."""
+        head = self.tree_path(start_tree, i)
+        tail = self.tree_path(goal_tree, j, self.steering.reversed()).reversed()
+        return Path.concatenate([head, Path(self.problem.space, local_paths=link), tail])
+
+    def direct_path(self) -> Path | None:
+        """The direct local path from start to goal if it is valid."""
+        if self.query.goal is None:
+            return None
+        link = self.steering.steer_one(self.query.start, self.query.goal)
+        if link is None or not self.validation.validate(link).valid[0]:
+            return None
+        return Path(self.problem.space, local_paths=link)
 
     # -- HPP's start_solve / one_step / finish_solve ---------------------------------------
     def start_solve(self) -> None:
@@ -102,14 +169,19 @@ class Planner(ABC):
     def _initial_trees(self) -> list[Tree]: ...
 
     @abstractmethod
-    def _step(self) -> np.ndarray | None:
-        """One round of the algorithm; returns the solution waypoints when found."""
+    def _step(self) -> Path | None:
+        """One round of the algorithm; returns the solution path when found."""
 
     def step(self) -> bool:
         """One round; returns whether the problem is solved."""
         if not self._started:
             raise PlanningError(f"{self.name}: call start_solve() before step()")
-        found = self._step()
+        if self.stats.steps == 0 and getattr(self.options, "try_direct", False):
+            found = self.direct_path()
+            if found is None:
+                found = self._step()
+        else:
+            found = self._step()
         self.stats.steps += 1
         if found is not None and self._solution is None:
             self._solution = found  # later steps keep growing the trees; the first path stays
@@ -127,9 +199,11 @@ class Planner(ABC):
     def finish_solve(self) -> Solution:
         """Package the current state as a :class:`Solution` (callable at any time)."""
         self._update_stats()
-        path = None if self._solution is None else Path(self.problem.space, self._solution)
         return Solution(
-            self._solution is not None, path, dataclasses.replace(self.stats), list(self.trees)
+            self._solution is not None,
+            self._solution,
+            dataclasses.replace(self.stats),
+            list(self.trees),
         )
 
     def interrupt(self) -> None:

@@ -1,17 +1,20 @@
 """The classical extension of RRT, batched, with the paper's classification of outcomes.
 
-For each sample ``q_rand``: the nearest node ``q_near``; the target at most ε from
-``q_near`` toward ``q_rand`` (steering method); the longest valid prefix of that edge. The
-outcome is classified (paper §3.2.5):
+For each sample ``q_rand``: the nearest node ``q_near`` (under the tree's distance); the
+local path ``q_near → q_rand`` of the steering method, cut at length ε; the longest valid
+prefix of that piece. The outcome is classified (paper §3.2.5):
 
 - ``COLLISION``: nothing valid (the prefix is shorter than one resolution step);
 - ``OBSTACLE``: stopped short by an obstacle at ``q_new``;
 - ``ADVANCED``: a full ε step, ``q_rand`` being farther away;
-- ``REACHED``: ``q_rand`` itself was reached.
+- ``REACHED``: ``q_rand`` itself was reached;
+- ``INFEASIBLE``: the steering method cannot join the pair (a Bézier curve beyond its
+  curvature bound) — nothing tried, no collision counted.
 
 Labels are updated on the way (paper §3.2.6): ``extensions`` and ``collisions`` (an
 obstacle met) of ``q_near``; ``goal_distance`` of each ``q_new``, and one collision for a
-``q_new`` that stopped against an obstacle.
+``q_new`` that stopped against an obstacle. The edge into ``q_new`` is the valid prefix
+itself, stored with the node.
 """
 
 from __future__ import annotations
@@ -21,8 +24,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from ..problem import Problem
-from ..steering import SteeringMethod
+from ..steering.base import SteeringMethod
 from .tree import Tree
 
 
@@ -31,6 +33,7 @@ class Extension(IntEnum):
     OBSTACLE = 1
     ADVANCED = 2
     REACHED = 3
+    INFEASIBLE = 4
 
 
 @dataclass
@@ -47,34 +50,45 @@ class ExtensionRound:
 
 
 def extend(
-    problem: Problem,
-    steering: SteeringMethod,
     tree: Tree,
+    steering: SteeringMethod,
+    validation,
     Q_rand: np.ndarray,
     step: float,
     iteration: int = 0,
     q_goal: np.ndarray | None = None,
 ) -> ExtensionRound:
     """Extend ``tree`` toward every row of ``Q_rand`` (nodes added in this round don't serve
-    as ``q_near`` of the same round)."""
+    as ``q_near`` of the same round); ``q_goal`` labels new nodes with their distance to it."""
+    k = len(Q_rand)
     near, _ = tree.nearest_many(Q_rand)
-    Q_near = tree.nodes[near]
-    targets, reached = steering.extend(Q_near, Q_rand, step)
-    result = problem.path_validation.validate_edges(Q_near, targets)
-    progress = result.t * result.length
-    ok = progress >= min(problem.resolution, 0.5 * step)
-    outcome = np.full(len(Q_rand), Extension.COLLISION, dtype=np.int64)
-    outcome[ok & (result.t < 1.0)] = Extension.OBSTACLE
-    outcome[ok & (result.t >= 1.0)] = Extension.ADVANCED
-    outcome[ok & (result.t >= 1.0) & reached] = Extension.REACHED
+    paths, joined = steering.steer(tree.nodes[near], Q_rand)
+    reached = paths.length <= step
+    tried = np.flatnonzero(joined)
+    cut = paths.take(tried)
+    cut = cut.extract(np.zeros(len(cut)), np.minimum(cut.length, step))
+    result = validation.validate(cut)
+    progress, full = np.zeros(k), np.zeros(k, dtype=bool)
+    progress[tried], full[tried] = result.t, result.valid
+    ok = np.zeros(k, dtype=bool)
+    ok[tried] = result.t >= min(validation.resolution, 0.5 * step)
+    outcome = np.full(k, Extension.COLLISION, dtype=np.int64)
+    outcome[~joined] = Extension.INFEASIBLE
+    outcome[ok & ~full] = Extension.OBSTACLE
+    outcome[ok & full] = Extension.ADVANCED
+    outcome[ok & full & reached] = Extension.REACHED
     np.add.at(tree.extensions, near, 1)
-    np.add.at(tree.collisions, near, (result.t < 1.0).astype(np.int64))
-    new = np.full(len(Q_rand), -1, dtype=np.int64)
+    np.add.at(tree.collisions, near, (joined & ~full).astype(np.int64))
+    new = np.full(k, -1, dtype=np.int64)
     if ok.any():
-        new[ok] = tree.add_many(result.q[ok], near[ok], iteration)
+        keep = ok[tried]
+        params = None
+        if steering.n_params:
+            kept = cut.take(keep)
+            params = kept.extract(np.zeros(len(kept)), result.t[keep]).params
+        new[ok] = tree.add_many(result.q[keep], near[ok], iteration, params)
         # q_new of an OBSTACLE outcome lies against an obstacle: it starts with one collision.
-        blocked = outcome == Extension.OBSTACLE
-        tree.collisions[new[blocked]] = 1
+        tree.collisions[new[outcome == Extension.OBSTACLE]] = 1
         if q_goal is not None:
-            tree.goal_distance[new[ok]] = problem.space.distances(q_goal, result.q[ok])
+            tree.goal_distance[new[ok]] = tree.distance.from_many(result.q[keep], q_goal)
     return ExtensionRound(outcome, near, new)

@@ -32,6 +32,7 @@ from ..errors import ConfigurationError
 from ..forces import ForceOptions, Forces, compute_forces
 from ..interaction import Feedback, InteractionEvent, UserSource, UserState
 from ..sampling import SamplingOptions, guided_samples
+from ..steering.path import Path
 from .extension import Extension
 from .rrt import RRT, RRTOptions
 
@@ -64,8 +65,9 @@ class IRRT(RRT):
         options: IRRTOptions | None = None,
         seed: int = 0,
         user: UserSource | None = None,
+        **parts,
     ) -> None:
-        super().__init__(problem, options, seed)
+        super().__init__(problem, options, seed, **parts)
         self.user = user
         self.events: list[InteractionEvent] = []
         self.forces: Forces | None = None
@@ -125,7 +127,7 @@ class IRRT(RRT):
             )
         return Q
 
-    def _step(self) -> np.ndarray | None:
+    def _step(self) -> Path | None:
         self._state = self._read_user()
         if self._state is not None:
             self.forces = self._forces(self._state)

@@ -6,7 +6,8 @@ batched collision calls. Samples of a round extend the tree as it was at the sta
 round; with a round of 1 this is the textbook RRT. Rounds amortise Python's per-iteration
 overhead so that most of the time is spent in collision checking.
 
-After each round, new nodes within ε of the goal try the edge to the goal.
+After each round, new nodes within ε of the goal (under the planner's distance) try the
+local path to the goal. The first step tries the direct local path from start to goal.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..steering import StraightSteering
+from ..steering.path import Path
 from .base import Planner
 from .extension import ExtensionRound, extend
 from .tree import Tree
@@ -29,11 +30,13 @@ class RRTOptions:
         extend_step: ε, the longest extension (metric units); ``None``: the problem's.
         goal_bias: probability that a sample is the goal.
         batch_size: iterations per ``step()`` (samples processed together).
+        try_direct: whether the first step tries the direct local path to the goal.
     """
 
     extend_step: float | None = None
     goal_bias: float = 0.05
     batch_size: int = 32
+    try_direct: bool = True
 
 
 class RRT(Planner):
@@ -42,23 +45,17 @@ class RRT(Planner):
     name = "rrt"
     Options = RRTOptions
 
-    def __init__(self, problem, options: RRTOptions | None = None, seed: int = 0) -> None:
-        super().__init__(problem, options, seed)
-        if problem.q_goal is None:
-            raise ValueError(f"{self.name}: problem {problem.name!r} has no goal")
-        self.steering = StraightSteering(problem.space)
-
     def _initial_trees(self) -> list[Tree]:
-        tree = Tree(self.problem.space, self.problem.q_start)
-        tree.goal_distance[0] = self.problem.space.distance(
-            self.problem.q_start, self.problem.q_goal
-        )
+        tree = self.new_tree(self.query.start)
+        if self.query.goal is not None:
+            tree.goal_distance[0] = self.distance(self.query.start, self.query.goal)
         return [tree]
 
     def sample(self, n: int) -> np.ndarray:
         """``n`` samples: uniform, each replaced by the goal with probability ``goal_bias``."""
         Q = self.problem.space.sample(self.rng, n)
-        Q[self.rng.random(n) < self.options.goal_bias] = self.problem.q_goal
+        if self.query.goal is not None:
+            Q[self.rng.random(n) < self.options.goal_bias] = self.query.goal
         return Q
 
     def extend_round(self) -> ExtensionRound:
@@ -67,32 +64,39 @@ class RRT(Planner):
         self.stats.iterations += n
         samples = self.sample(n)
         return extend(
-            self.problem,
-            self.steering,
             self.trees[0],
+            self.steering,
+            self.validation,
             samples,
             self.extend_step,
             self.stats.steps,
-            self.problem.q_goal,
+            self.query.goal,
         )
 
-    def _step(self) -> np.ndarray | None:
+    def _step(self) -> Path | None:
         return self.connect_to_goal(self.trees[0], self.extend_round().added)
 
-    def connect_to_goal(self, tree: Tree, new: np.ndarray) -> np.ndarray | None:
-        """Try the edges to the goal from new nodes within ε of it; waypoints if one is valid."""
-        goal = self.problem.q_goal
+    def connect_to_goal(self, tree: Tree, new: np.ndarray) -> Path | None:
+        """Try the local paths to the goal from new nodes within ε of it; the solution if
+        one is valid."""
+        goal = self.query.goal
+        if goal is None:
+            return None
         close = new[tree.goal_distance[new] <= self.extend_step]
         if close.size == 0:
             return None
-        result = self.problem.path_validation.validate_edges(
+        paths, joined = self.steering.steer(
             tree.nodes[close], np.repeat(goal[None, :], close.size, 0)
         )
-        valid = np.flatnonzero(result.valid)
+        close, paths = close[joined], paths.take(joined)
+        if close.size == 0:
+            return None
+        valid = np.flatnonzero(self.validation.validate(paths).valid)
         if valid.size == 0:
             return None
         parent = int(close[valid[0]])
         if tree.goal_distance[parent] > 0:
-            parent = tree.add(goal, parent, self.stats.steps)
+            params = paths.take(valid[:1]).params[0]
+            parent = tree.add(goal, parent, self.stats.steps, params)
             tree.goal_distance[parent] = 0.0
-        return tree.nodes[tree.path_to_root(parent)].copy()
+        return self.tree_path(tree, parent)

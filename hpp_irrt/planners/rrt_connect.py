@@ -2,9 +2,13 @@
 
 Each ``step()`` is a round: ``batch_size`` samples extend the active tree by ε (batched,
 as in :mod:`.rrt`); then the other tree greedily *connects* toward every new node — the
-whole edge from its nearest node is validated (in chunks, so an edge stops at its first
-collision) and nodes are added every ε along the longest valid prefix. An edge validated
-to its end joins the trees. The trees then swap roles.
+whole local path from its nearest node is validated (in chunks, so an edge stops at its
+first collision) and nodes are added every ε along the longest valid prefix. A local path
+validated to its end joins the trees. The trees then swap roles.
+
+The goal tree steers reversed local paths (``SteeringMethod.reversed``) and ranks its
+nodes by ``d(q → node)``: its edges, read from the goal back to the start, run forward —
+with a forward-favouring steering method the solution walks forward all along.
 """
 
 from __future__ import annotations
@@ -13,7 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..steering import StraightSteering
+from ..steering.base import SteeringMethod
+from ..steering.local_path import LocalPaths
+from ..steering.path import Path
 from .base import Planner
 from .extension import extend
 from .tree import Tree
@@ -26,10 +32,12 @@ class RRTConnectOptions:
     Attributes:
         extend_step: ε, the longest extension (metric units); ``None``: the problem's.
         batch_size: samples per ``step()``.
+        try_direct: whether the first step tries the direct local path to the goal.
     """
 
     extend_step: float | None = None
     batch_size: int = 32
+    try_direct: bool = True
 
 
 class RRTConnect(Planner):
@@ -38,63 +46,73 @@ class RRTConnect(Planner):
     name = "rrtconnect"
     Options = RRTConnectOptions
 
-    def __init__(self, problem, options: RRTConnectOptions | None = None, seed: int = 0) -> None:
-        super().__init__(problem, options, seed)
-        if problem.q_goal is None:
-            raise ValueError(f"{self.name}: problem {problem.name!r} has no goal")
-        self.steering = StraightSteering(problem.space)
+    def __init__(self, problem, options: RRTConnectOptions | None = None, seed: int = 0, **parts):
+        super().__init__(problem, options, seed, **parts)
         self._active = 0
 
     def _initial_trees(self) -> list[Tree]:
         self._active = 0
-        space = self.problem.space
-        return [Tree(space, self.problem.q_start), Tree(space, self.problem.q_goal)]
+        return [self.new_tree(self.query.start), self.new_tree(self.query.goal, from_goal=True)]
 
-    def _step(self) -> np.ndarray | None:
-        space, eps = self.problem.space, self.extend_step
+    def tree_steering(self, i: int) -> SteeringMethod:
+        """Steering of tree ``i`` (0: from the start, 1: from the goal, reversed)."""
+        return self.steering if i == 0 else self.steering.reversed()
+
+    def _step(self) -> Path | None:
+        eps = self.extend_step
         a, b = self._active, 1 - self._active
         self._active = b
         tree_a, tree_b = self.trees[a], self.trees[b]
         n = self.options.batch_size
         self.stats.iterations += n
+        samples = self.problem.space.sample(self.rng, n)
         new = extend(
-            self.problem, self.steering, tree_a, space.sample(self.rng, n), eps, self.stats.steps
+            tree_a, self.tree_steering(a), self.validation, samples, eps, self.stats.steps
         ).added
         if new.size == 0:
             return None
         Q_new = tree_a.nodes[new]
         near, _ = tree_b.nearest_many(Q_new)
-        result = self.problem.path_validation.validate_edges(tree_b.nodes[near], Q_new)
+        paths, joinable = self.tree_steering(b).steer(tree_b.nodes[near], Q_new)
+        tried = np.flatnonzero(joinable)
+        paths, near_tried, new_tried = paths.take(tried), near[tried], new[tried]
+        result = self.validation.validate(paths)
         joined = np.flatnonzero(result.valid)
         if joined.size:
             k = int(joined[0])
-            path_a = tree_a.nodes[tree_a.path_to_root(int(new[k]))]
-            path_b = tree_b.nodes[tree_b.path_to_root(int(near[k]))]
-            waypoints = np.concatenate([path_a, path_b[::-1]])
-            return (waypoints if a == 0 else waypoints[::-1]).copy()
-        self._grow_along(tree_b, near, Q_new, result.t * result.length, result.length)
+            link = paths.take(np.array([k]))
+            if a == 0:  # tree b grows from the goal: its link runs goal-wards reversed
+                return self.join(
+                    tree_a, int(new_tried[k]), link.reversed(), tree_b, int(near_tried[k])
+                )
+            return self.join(tree_b, int(near_tried[k]), link, tree_a, int(new_tried[k]))
+        self._grow_along(tree_b, near_tried, paths, result.t)
         return None
 
-    def _grow_along(self, tree: Tree, near, Q_to, valid_length, length) -> None:
-        """Add nodes every ε along the valid prefix of each edge near → Q_to (greedy connect)."""
-        eps, space = self.extend_step, self.problem.space
-        min_progress = min(self.problem.resolution, 0.5 * eps)
-        Q_near = tree.nodes[near].copy()
+    def _grow_along(
+        self, tree: Tree, near: np.ndarray, paths: LocalPaths, valid_length: np.ndarray
+    ) -> None:
+        """Add nodes every ε along the valid prefix of each local path (greedy connect)."""
+        eps = self.extend_step
+        min_progress = min(self.validation.resolution, 0.5 * eps)
+        edges, s0, s1 = [], [], []
         for k in np.flatnonzero(valid_length >= min_progress):
             s = np.arange(eps, valid_length[k], eps)
-            s = (
-                np.append(s, valid_length[k])
-                if valid_length[k] - (s[-1] if s.size else 0) >= min_progress
-                else s
-            )
-            if s.size == 0:
-                continue
-            points = space.interpolates(
-                np.repeat(Q_near[k : k + 1], s.size, 0),
-                np.repeat(Q_to[k : k + 1], s.size, 0),
-                s / length[k],
-            )
-            parent = int(near[k])
-            for q in points:
-                parent = tree.add(q, parent, self.stats.steps)
-        return None
+            if valid_length[k] - (s[-1] if s.size else 0.0) >= min_progress:
+                s = np.append(s, valid_length[k])
+            if s.size:
+                edges.append(np.full(s.size, k))
+                s1.append(s)
+                s0.append(np.concatenate([[0.0], s[:-1]]))
+        if not edges:
+            return
+        edge, s0, s1 = np.concatenate(edges), np.concatenate(s0), np.concatenate(s1)
+        points = paths.eval(edge, s1)
+        params = None
+        if self.steering.n_params:
+            params = paths.take(edge).extract(s0, s1).params
+        first = np.r_[True, edge[1:] != edge[:-1]]
+        base = len(tree)
+        parents = base + np.arange(edge.size) - 1
+        parents[first] = near[edge[first]]
+        tree.add_many(points, parents, self.stats.steps, params)

@@ -1,9 +1,11 @@
-"""The search tree: preallocated node arrays, parents, labels and vectorised neighbour search.
+"""The search tree: preallocated node arrays, parents, edges, labels and neighbour search.
 
 Nodes live in one ``(capacity, nq)`` array that doubles when full, so adding a node is
-O(1). Nearest-neighbour queries are exact and never loop over nodes in Python: small trees
-are searched by one vectorised distance computation, larger ones through a KD-tree on a
-Euclidean embedding that bounds the metric from below (:mod:`hpp_irrt.spaces.nearest`).
+O(1). The edge into each node is stored as its steering method's parameters
+(``LocalPaths.params``: none for straight edges, the inner control points of a Bézier
+curve), so the local path is rebuilt exactly from the two nodes. Nearest-neighbour queries
+rank nodes by the tree's distance ``d(node → q)``, exactly and without a Python loop over
+nodes (:mod:`hpp_irrt.spaces.nearest`).
 
 Labels (paper §3.2.6) are per-node arrays: ``collisions`` (extensions from this node that
 met an obstacle), ``extensions`` (attempts), ``goal_distance`` (metric distance to the goal).
@@ -14,22 +16,40 @@ from __future__ import annotations
 import numpy as np
 
 from ..spaces.configuration_space import ConfigurationSpace
+from ..spaces.distances import Distance
 from ..spaces.nearest import NearestNeighbours
 
 
 class Tree:
-    """A tree of configurations rooted at ``root``."""
+    """A tree of configurations rooted at ``root``.
 
-    def __init__(self, space: ConfigurationSpace, root: np.ndarray, capacity: int = 1024) -> None:
+    Args:
+        space: the configuration space.
+        root: the root configuration.
+        distance: ranks nodes in nearest-neighbour queries (default: the space's metric).
+        n_params: parameters stored per edge (the steering method's ``n_params``).
+        capacity: initial node capacity (doubles when full).
+    """
+
+    def __init__(
+        self,
+        space: ConfigurationSpace,
+        root: np.ndarray,
+        distance: Distance | None = None,
+        n_params: int = 0,
+        capacity: int = 1024,
+    ) -> None:
         self.space = space
+        self.distance = distance if distance is not None else space.metric
         self._nodes = np.empty((capacity, space.nq))
+        self._params = np.zeros((capacity, n_params))
         self._parents = np.empty(capacity, dtype=np.int64)
         self.collisions = np.zeros(capacity, dtype=np.int64)
         self.extensions = np.zeros(capacity, dtype=np.int64)
         self.goal_distance = np.full(capacity, np.inf)
         #: order in which nodes were added, as the planner iteration that added them
         self.iteration = np.zeros(capacity, dtype=np.int64)
-        self._index = NearestNeighbours(space)
+        self._index = NearestNeighbours(self.distance)
         self.n = 0
         self.add(root, -1)
 
@@ -40,6 +60,11 @@ class Tree:
     def nodes(self) -> np.ndarray:
         """Configurations of the nodes, shape (n, nq) (a view: do not modify)."""
         return self._nodes[: self.n]
+
+    @property
+    def params(self) -> np.ndarray:
+        """Steering parameters of the edge into each node, shape (n, n_params)."""
+        return self._params[: self.n]
 
     @property
     def parents(self) -> np.ndarray:
@@ -58,21 +83,32 @@ class Tree:
             new[: self.n] = old[: self.n]
             return new
 
-        for name in ("_nodes", "_parents", "collisions", "extensions", "iteration"):
+        for name in ("_nodes", "_params", "_parents", "collisions", "extensions", "iteration"):
             setattr(self, name, grown(getattr(self, name)))
         self.goal_distance = grown(self.goal_distance, np.inf)
 
-    def add(self, q: np.ndarray, parent: int, iteration: int = 0) -> int:
+    def add(
+        self, q: np.ndarray, parent: int, iteration: int = 0, params: np.ndarray | None = None
+    ) -> int:
         """Add one node; returns its index."""
-        return int(self.add_many(np.asarray(q)[None, :], np.array([parent]), iteration)[0])
+        params = None if params is None else np.asarray(params)[None, :]
+        return int(self.add_many(np.asarray(q)[None, :], np.array([parent]), iteration, params)[0])
 
-    def add_many(self, Q: np.ndarray, parents: np.ndarray, iteration: int = 0) -> np.ndarray:
-        """Add nodes ``Q`` with parents ``parents``; returns their indices."""
+    def add_many(
+        self,
+        Q: np.ndarray,
+        parents: np.ndarray,
+        iteration: int = 0,
+        params: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Add nodes ``Q`` with parents ``parents`` (and their edges' ``params``)."""
         m = len(Q)
         self._grow(self.n + m)
         idx = np.arange(self.n, self.n + m)
         self._nodes[idx] = Q
         self._parents[idx] = parents
+        if params is not None and self._params.shape[1]:
+            self._params[idx] = params
         self.iteration[idx] = iteration
         self.n += m
         return idx

@@ -11,11 +11,12 @@ Geometry
     of a rigid part being taken out of a car and what the metric below measures exactly.
     Tangent vectors are ``(Δp expressed in the world frame, ω expressed in the body frame)``.
 
-Metric
-    ``d(q0, q1) = ‖W · difference(q0, q1)‖₂`` with ``W = diag(1 for translations,
-    w for rotations)``: ``d² = ‖Δp‖² + w² θ²``, θ the angle of the relative rotation, ``w``
-    the *rotation weight* in metres per radian (default: the radius of the robot, so that a
-    radian of rotation counts as much as the displacement of its farthest point).
+Natural metric
+    The space carries one :class:`~hpp_irrt.spaces.distances.WeightedDistance` (``metric``):
+    ``d² = ‖Δp‖² + w² θ²``, ``w`` the *rotation weight* in metres per radian (default: the
+    radius of the robot). It measures sizes and tolerances (device jumps, sampling spreads,
+    path lengths of straight local paths). The distance planners rank nodes with is a
+    separate, pluggable part of the problem (:mod:`hpp_irrt.spaces.distances`).
 
 Batches
     Many configurations are processed in one C++ call by replicating the steering model:
@@ -41,6 +42,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ConfigurationError, ProblemError
+from .distances import WeightedDistance
 
 log = logging.getLogger(__name__)
 
@@ -115,17 +117,25 @@ def _replicate(model: pin.Model, copies: int) -> pin.Model:
 
 
 class ConfigurationSpace:
-    """Bounds, sampling, Lie-group arithmetic and metric of a Pinocchio model.
+    """Bounds, sampling and Lie-group arithmetic of a Pinocchio model, and its natural metric.
 
     Args:
         model: the robot's kinematic model.
         lower, upper: bounds (nq values) of the vector coordinates; the entries of rotation
             coordinates (quaternions, (cos, sin) pairs) are ignored.
         rotation_weight: ``w`` of the metric, metres per radian.
+        lever_arms: per tangent coordinate, the largest distance (m) from the joint's axis to
+            a point of the robot it moves (1 for translations; see
+            :mod:`hpp_irrt.steering.point_speed`); sets :attr:`point_speed`.
     """
 
     def __init__(
-        self, model: pin.Model, lower: np.ndarray, upper: np.ndarray, rotation_weight: float
+        self,
+        model: pin.Model,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        rotation_weight: float,
+        lever_arms: np.ndarray | None = None,
     ) -> None:
         self.model = model
         self.nq, self.nv = model.nq, model.nv
@@ -135,26 +145,18 @@ class ConfigurationSpace:
             raise ProblemError(
                 f"bounds must have {self.nq} values, got {lower.shape}, {upper.shape}"
             )
-        if not rotation_weight > 0 or not np.isfinite(rotation_weight):
-            raise ProblemError(f"rotation_weight must be a positive number, got {rotation_weight}")
-        self.rotation_weight = float(rotation_weight)
         self.blocks: list[_Block] = []
         iq = iv = 0
         for j in range(1, model.njoints):
             for kind, nq, nv, rotational in _joint_blocks(model.joints[j]):
                 self.blocks.append(_Block(kind, iq, nq, iv, nv, rotational))
                 iq, iv = iq + nq, iv + nv
-        self.vector_mask = np.zeros(self.nq, dtype=bool)
-        self.vector_weights = np.zeros(self.nq)
-        self.tangent_weights = np.ones(self.nv)
-        for b in self.blocks:
-            if b.kind == "vector":
-                self.vector_mask[b.iq : b.iq + b.nq] = True
-                self.vector_weights[b.iq : b.iq + b.nq] = (
-                    self.rotation_weight if b.rotational else 1.0
-                )
-            if b.rotational:
-                self.tangent_weights[b.iv : b.iv + b.nv] = self.rotation_weight
+        #: the space's natural metric (see the module docstring)
+        self.metric = WeightedDistance(self, rotation_weight)
+        self.rotation_weight = self.metric.rotation_weight
+        self.tangent_weights = self.metric.tangent_weights
+        #: coordinates that are plain numbers (translations, bounded angles), not rotations
+        self.vector_mask = self.metric.vector_mask
         for i in np.flatnonzero(self.vector_mask):
             if not (np.isfinite(lower[i]) and np.isfinite(upper[i])):
                 raise ProblemError(
@@ -168,8 +170,41 @@ class ConfigurationSpace:
         self.lower, self.upper = lower, upper
         self._so3 = [b for b in self.blocks if b.kind == "so3"]
         self._so2 = [b for b in self.blocks if b.kind == "so2"]
+        #: ``κ``: bound on the speed of any robot point per metre of natural-metric motion
+        #: (NaN without lever arms: certified validation then refuses to run)
+        self.point_speed = (
+            float("nan") if lever_arms is None else self._point_speed(np.asarray(lever_arms))
+        )
+        #: lever arm (m) of each tangent coordinate (NaN when not given)
+        self.lever_arms = (
+            np.full(self.nv, np.nan) if lever_arms is None else np.asarray(lever_arms, float)
+        )
         self._steer = _replicate(model, 1)
         self._batches: dict[int, tuple[pin.Model, np.ndarray]] = {}
+
+    def require_planar_root(self, what: str) -> None:
+        """Raise unless the only joint is a planar root ``[x, y, cos θ, sin θ]``."""
+        if [b.kind for b in self.blocks] != ["vector", "so2"] or self.nq != 4:
+            raise ProblemError(
+                f"{what} needs a planar root joint (x, y, θ) and no other joint; this space "
+                f"has blocks {[b.kind for b in self.blocks]}"
+            )
+
+    def _point_speed(self, arms: np.ndarray) -> float:
+        """``κ = √(Σ_b (c_b / w_b)²)`` over the joint blocks (Cauchy–Schwarz on
+        ``Σ_b c_b·‖v_b‖``): rotation groups move points by at most ``arm·‖ω‖``, independent
+        angles add up (``Σ c_i·|v_i| ≤ ‖c‖·‖v_b‖``), translations by ``‖v_b‖``."""
+        if arms.shape != (self.nv,):
+            raise ProblemError(f"lever_arms must have {self.nv} values, got {arms.shape}")
+        total = 0.0
+        for b in self.blocks:
+            if b.rotational:
+                block = arms[b.iv : b.iv + b.nv]
+                arm = float(np.max(block)) if b.kind != "vector" else float(np.linalg.norm(block))
+                total += (arm / self.rotation_weight) ** 2
+            else:
+                total += 1.0
+        return float(np.sqrt(total))
 
     # -- single configurations -------------------------------------------------------------
     def neutral(self) -> np.ndarray:
@@ -188,12 +223,12 @@ class ConfigurationSpace:
         return pin.interpolate(self._steer, q0, q1, float(t))
 
     def norm(self, v: np.ndarray) -> float:
-        """Weighted norm of a tangent vector (metres)."""
+        """Natural-metric norm of a tangent vector (metres)."""
         return float(np.linalg.norm(self.tangent_weights * v))
 
     def distance(self, q0: np.ndarray, q1: np.ndarray) -> float:
-        """Metric distance (metres) between two configurations."""
-        return self.norm(self.difference(q0, q1))
+        """Natural-metric distance (metres) between two configurations."""
+        return self.metric(q0, q1)
 
     # -- many configurations in one call ---------------------------------------------------
     def _batch(self, n: int) -> tuple[pin.Model, np.ndarray]:
@@ -255,57 +290,12 @@ class ConfigurationSpace:
         return self.integrates(Q0[edge], t.reshape(-1, 1) * V[edge])
 
     def weighted_norms(self, V: np.ndarray) -> np.ndarray:
-        return np.linalg.norm(np.atleast_2d(V) * self.tangent_weights, axis=1)
-
-    def pairwise_distances(self, Qa: np.ndarray, Qb: np.ndarray) -> np.ndarray:
-        """Metric distances between every row of ``Qa`` (K) and of ``Qb`` (N): shape (K, N).
-
-        Vectorised in numpy for the nearest-neighbour search (no Python loop over nodes):
-        vector coordinates by weighted differences, SO(3) blocks by the angle
-        ``θ = 4·atan2(‖a − s·b‖, ‖a + s·b‖)`` between unit quaternions (s the sign of a·b),
-        SO(2) blocks by the angle between unit complex numbers — the same values as
-        ``distance`` (Pinocchio's ``difference``), as the tests check.
-        """
-        Qa, Qb = np.atleast_2d(Qa), np.atleast_2d(Qb)
-        m = self.vector_mask
-        A = Qa[:, m] * self.vector_weights[m]
-        B = Qb[:, m] * self.vector_weights[m]
-        d2 = (A * A).sum(1)[:, None] + (B * B).sum(1)[None, :] - 2.0 * A @ B.T
-        np.maximum(d2, 0.0, out=d2)
-        w2 = self.rotation_weight**2
-        for b in self._so3:
-            qa, qb = Qa[:, b.iq : b.iq + 4], Qb[:, b.iq : b.iq + 4]
-            dot = np.abs(qa @ qb.T)
-            np.minimum(dot, 1.0, out=dot)
-            theta = 4.0 * np.arctan2(np.sqrt(2.0 - 2.0 * dot), np.sqrt(2.0 + 2.0 * dot))
-            d2 += w2 * theta * theta
-        for b in self._so2:
-            ca, sa = Qa[:, b.iq, None], Qa[:, b.iq + 1, None]
-            cb, sb = Qb[None, :, b.iq], Qb[None, :, b.iq + 1]
-            theta = np.arctan2(ca * sb - sa * cb, ca * cb + sa * sb)
-            d2 += w2 * theta * theta
-        return np.sqrt(d2)
-
-    def row_distances(self, Qa: np.ndarray, Qb: np.ndarray) -> np.ndarray:
-        """Metric distances between rows ``Qa[i]`` and ``Qb[i]`` (same formulas as
-        :meth:`pairwise_distances`, for aligned pairs)."""
-        m = self.vector_mask
-        d2 = (((Qa[:, m] - Qb[:, m]) * self.vector_weights[m]) ** 2).sum(1)
-        w2 = self.rotation_weight**2
-        for b in self._so3:
-            qa, qb = Qa[:, b.iq : b.iq + 4], Qb[:, b.iq : b.iq + 4]
-            dot = np.minimum(np.abs((qa * qb).sum(1)), 1.0)
-            theta = 4.0 * np.arctan2(np.sqrt(2.0 - 2.0 * dot), np.sqrt(2.0 + 2.0 * dot))
-            d2 += w2 * theta * theta
-        for b in self._so2:
-            ca, sa, cb, sb = Qa[:, b.iq], Qa[:, b.iq + 1], Qb[:, b.iq], Qb[:, b.iq + 1]
-            theta = np.arctan2(ca * sb - sa * cb, ca * cb + sa * sb)
-            d2 += w2 * theta * theta
-        return np.sqrt(d2)
+        """Natural-metric norms of the rows of ``V`` (tangent vectors)."""
+        return self.metric.norms(V)
 
     def distances(self, q: np.ndarray, Q: np.ndarray) -> np.ndarray:
-        """Metric distances from ``q`` to every row of ``Q``."""
-        return self.pairwise_distances(np.asarray(q)[None, :], Q)[0]
+        """Natural-metric distances from ``q`` to every row of ``Q``."""
+        return self.metric.to_many(q, Q)
 
     # -- sampling and checks ---------------------------------------------------------------
     def sample(self, rng: np.random.Generator, n: int = 1) -> np.ndarray:

@@ -1,20 +1,22 @@
-"""Exact nearest-neighbour search under the configuration metric, sublinear in the tree size.
+"""Exact nearest-neighbour search under a :class:`~hpp_irrt.spaces.distances.Distance`.
 
-The metric ``d² = ‖W·Δv‖² + w²θ²`` (:mod:`hpp_irrt.spaces.configuration_space`) is not Euclidean,
-but it is bounded below by a Euclidean distance in an embedding of the configurations:
+A query asks for the node ``n`` minimising ``d(n → x)`` (the cost of reaching ``x`` from the
+tree). Distances with a *lower-bounding embedding* ``e`` (``‖e(a) − e(b)‖ ≤ d``, see
+:mod:`hpp_irrt.spaces.distances`) are searched through KD-trees (``scipy.spatial.cKDTree``)
+over the embedded nodes: the ``k`` embedded neighbours of ``e(x)`` give candidates whose exact
+distances are computed; every other node is at least the ``k``-th embedding distance away,
+so the best candidate is proved nearest when it beats that bound, and a ball query of the
+best distance settles the other cases. Answers are exact, equal to a brute-force scan.
 
-- vector coordinates, weighted: ``x ↦ W·x``;
-- a unit quaternion ``a`` (SO(3)): ``a ↦ 2w·a``, stored with *both* signs ``±a`` (the same
-  rotation), so that ``min ‖2w(a ∓ b)‖² = 8w²(1 − |a·b|) ≤ w²θ²``;
-- a unit complex number ``a`` (SO(2)): ``a ↦ w·a``, ``‖w(a − b)‖² = 2w²(1 − a·b) ≤ w²θ²``;
+Growing trees: the logarithmic method (Bentley & Saxe 1980). Nodes go to a small buffer
+searched by brute force; a full buffer becomes a KD-tree block, and blocks of equal size
+merge like the digits of a binary counter. There are at most ``log2(N / buffer)`` blocks,
+each query visits each block once, and every node is re-indexed ``O(log N)`` times: the
+cost of a query stays ``O(log² N)`` as the tree grows, instead of the linear scan of the
+nodes added since the last full rebuild.
 
-(both from ``arccos(x)² ≥ 2(1 − x)`` on [0, 1]). A KD-tree (``scipy.spatial.cKDTree``)
-over the embedded nodes finds the Euclidean nearest node, whose exact distance ``d*`` is
-computed; every node nearer than ``d*`` lies within ``d*`` in the embedding, so one ball
-query returns all candidates, ranked by their exact distances. The answer is exact.
-
-The KD-tree is static: nodes added since the last build are searched by brute force, and
-the tree is rebuilt when they exceed ``rebuild_fraction`` of it (amortised O(N log N)).
+Distances without an embedding fall back to a vectorised brute-force scan: ``O(N)`` exact
+distance evaluations per query (about 20 ns per node and query on this project's machines).
 """
 
 from __future__ import annotations
@@ -22,127 +24,123 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .configuration_space import ConfigurationSpace
+from .distances import Distance
+
+
+class _Block:
+    """A KD-tree over the embedded nodes ``[start, stop)``."""
+
+    def __init__(self, distance: Distance, nodes: np.ndarray, start: int, stop: int) -> None:
+        points, rows = distance.embedding(nodes[start:stop], all_signs=True)
+        self.start, self.stop = start, stop
+        self.owner = rows + start  # node index of each embedded point
+        self.kd = cKDTree(points, balanced_tree=False, compact_nodes=False)
+
+    @property
+    def size(self) -> int:
+        return self.stop - self.start
 
 
 class NearestNeighbours:
     """Exact nearest and k-nearest queries over a growing node array.
 
     Args:
-        space: the configuration space (metric).
-        min_brute: nodes searched by brute force before a KD-tree is built.
-        rebuild_fraction: rebuild when the nodes added since the last build exceed this
-            fraction of the built ones.
-        candidates: embedded neighbours fetched per query; the answer is proved exact when
-            the best of them is nearer than the farthest one's embedding distance, else a
-            ball query settles it.
+        distance: the distance ranking nodes (``d(node → query)``).
+        buffer: nodes searched by brute force before they are indexed in a block.
+        candidates: embedded neighbours fetched per query and block.
     """
 
-    def __init__(
-        self,
-        space: ConfigurationSpace,
-        min_brute: int = 2048,
-        rebuild_fraction: float = 0.1,
-        candidates: int = 4,
-    ) -> None:
-        self.space = space
+    def __init__(self, distance: Distance, buffer: int = 512, candidates: int = 4) -> None:
+        self.distance = distance
+        self.buffer = int(buffer)
         self.candidates = int(candidates)
-        self.min_brute = int(min_brute)
-        self.rebuild_fraction = float(rebuild_fraction)
-        self._so3 = [b for b in space.blocks if b.kind == "so3"]
-        self._so2 = [b for b in space.blocks if b.kind == "so2"]
-        self.enabled = len(self._so3) <= 1  # 2^k sign copies for k quaternions: keep k <= 1
-        self._kd: cKDTree | None = None
-        self._owner = np.zeros(0, dtype=np.int64)  # node index of each embedded point
-        self.built = 0  # nodes in the KD-tree
+        self.enabled = distance.embedding(np.zeros((1, distance.space.nq)), False) is not None
+        self._blocks: list[_Block] = []
 
-    def embed(self, Q: np.ndarray, signs: bool) -> tuple[np.ndarray, np.ndarray]:
-        """Embedded points of ``Q`` (with both quaternion signs if ``signs``) and their rows."""
-        space = self.space
-        m = space.vector_mask
-        parts = [Q[:, m] * space.vector_weights[m]]
-        w = space.rotation_weight
-        parts += [w * Q[:, b.iq : b.iq + 2] for b in self._so2]
-        rows = np.arange(len(Q))
-        if not self._so3:
-            return np.hstack(parts), rows
-        b = self._so3[0]
-        quat = 2.0 * w * Q[:, b.iq : b.iq + 4]
-        plus = np.hstack([*parts, quat])
-        if not signs:
-            return plus, rows
-        return np.vstack([plus, np.hstack([*parts, -quat])]), np.concatenate([rows, rows])
+    @property
+    def indexed(self) -> int:
+        """Nodes held in KD-tree blocks (the others are scanned)."""
+        return self._blocks[-1].stop if self._blocks else 0
 
     def _refresh(self, nodes: np.ndarray) -> None:
-        n = len(nodes)
-        if n < self.min_brute or n - self.built <= self.rebuild_fraction * max(self.built, 1):
-            return
-        points, owner = self.embed(nodes, signs=True)
-        self._kd = cKDTree(points, balanced_tree=False, compact_nodes=False)
-        self._owner = owner
-        self.built = n
+        """Index full buffers as blocks, merging blocks of equal size."""
+        while self.enabled and len(nodes) - self.indexed >= self.buffer:
+            start = self.indexed
+            stop = start + self.buffer
+            while self._blocks and self._blocks[-1].size <= stop - start:
+                start = self._blocks.pop().start
+            self._blocks.append(_Block(self.distance, nodes, start, stop))
+
+    def _scan(self, Q: np.ndarray, nodes: np.ndarray, offset: int) -> tuple[np.ndarray, np.ndarray]:
+        D = self.distance.pairwise(nodes, Q)  # (N, K): d(node → query)
+        idx = np.argmin(D, axis=0)
+        return idx + offset, D[idx, np.arange(len(Q))]
 
     def nearest(self, Q: np.ndarray, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Index of and exact distance to the nearest row of ``nodes`` for each row of ``Q``."""
         Q = np.atleast_2d(Q)
-        if not self.enabled:
-            return self._brute(Q, nodes)
         self._refresh(nodes)
-        if self._kd is None:
-            return self._brute(Q, nodes)
-        space = self.space
-        embedded, _ = self.embed(Q, signs=False)
-        k = min(self.candidates, len(self._owner))
-        bound, point = self._kd.query(embedded, k=k)
-        bound, point = bound.reshape(len(Q), k), point.reshape(len(Q), k)
-        owners = self._owner[point]
-        d = space.row_distances(np.repeat(Q, k, axis=0), nodes[owners.ravel()]).reshape(len(Q), k)
-        j = np.argmin(d, axis=1)
+        if not self._blocks:
+            return self._scan(Q, nodes, 0)
         rows = np.arange(len(Q))
-        idx, best = owners[rows, j], d[rows, j]
-        if self.built < len(nodes):  # nodes added since the build: brute force
-            recent_idx, recent = self._brute(Q, nodes[self.built :])
+        embedded, _ = self.distance.embedding(Q, all_signs=False)
+        best = np.full(len(Q), np.inf)
+        idx = np.zeros(len(Q), dtype=np.int64)
+        bounds = []
+        for block in self._blocks:
+            k = min(self.candidates, len(block.owner))
+            bound, point = block.kd.query(embedded, k=k)
+            bound, point = bound.reshape(len(Q), k), point.reshape(len(Q), k)
+            owners = block.owner[point]
+            d = self.distance.rows(nodes[owners.ravel()], np.repeat(Q, k, axis=0))
+            d = d.reshape(len(Q), k)
+            j = np.argmin(d, axis=1)
+            better = d[rows, j] < best
+            idx[better], best[better] = owners[rows, j][better], d[rows, j][better]
+            bounds.append(bound[:, -1])
+        if self.indexed < len(nodes):
+            recent_idx, recent = self._scan(Q, nodes[self.indexed :], self.indexed)
             better = recent < best
-            idx[better], best[better] = recent_idx[better] + self.built, recent[better]
-        # any other built node is at least bound[:, -1] away (the embedding bounds the metric
-        # from below): rows whose best beats that bound are exact; the others get a ball query
-        open_rows = np.flatnonzero(best > bound[:, -1])
-        if open_rows.size:
-            balls = self._kd.query_ball_point(
-                embedded[open_rows], best[open_rows] * (1 + 1e-9) + 1e-12
-            )
-            for r, ball in zip(open_rows, balls, strict=True):
-                candidates = np.unique(self._owner[ball])
-                dc = space.distances(Q[r], nodes[candidates])
+            idx[better], best[better] = recent_idx[better], recent[better]
+        # a node of a block other than the candidates is at least that block's bound away
+        for block, bound in zip(self._blocks, bounds, strict=True):
+            for r in np.flatnonzero(best > bound):
+                ball = block.kd.query_ball_point(embedded[r], best[r] * (1 + 1e-9) + 1e-12)
+                if not ball:
+                    continue
+                candidates = np.unique(block.owner[ball])
+                dc = self.distance.from_many(nodes[candidates], Q[r])
                 c = int(np.argmin(dc))
                 if dc[c] < best[r]:
                     idx[r], best[r] = candidates[c], dc[c]
         return idx, best
 
     def k_nearest(self, q: np.ndarray, k: int, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The ``k`` nearest rows of ``nodes`` to ``q``, nearest first (exact)."""
+        """The ``k`` nearest rows of ``nodes`` to ``q``, nearest first (exact; ties by index)."""
+        q = np.asarray(q, dtype=float)
         n = len(nodes)
         k = min(k, n)
         self._refresh(nodes)
-        if not self.enabled or self._kd is None:
-            d = self.space.distances(q, nodes)
-            idx = np.argpartition(d, k - 1)[:k] if k < n else np.arange(n)
-            order = np.argsort(d[idx], kind="stable")
-            return idx[order], d[idx][order]
-        embedded, _ = self.embed(np.asarray(q)[None, :], signs=False)
-        _, points = self._kd.query(embedded[0], k=min(2 * k, len(self._owner)))
-        candidates = np.unique(
-            np.concatenate([self._owner[np.atleast_1d(points)], np.arange(self.built, n)])
-        )
-        d = self.space.distances(q, nodes[candidates])
+        if not self._blocks:
+            return self._k_best(np.arange(n), self.distance.from_many(nodes, q), k)
+        embedded, _ = self.distance.embedding(q[None, :], all_signs=False)
+        pool = [np.arange(self.indexed, n)]
+        for block in self._blocks:
+            m = min(2 * k, len(block.owner))
+            _, points = block.kd.query(embedded[0], k=m)
+            pool.append(block.owner[np.atleast_1d(points)])
+        candidates = np.unique(np.concatenate(pool))
+        d = self.distance.from_many(nodes[candidates], q)
         radius = np.partition(d, k - 1)[k - 1] if len(d) >= k else np.inf
-        ball = self._kd.query_ball_point(embedded[0], radius * (1 + 1e-9) + 1e-12)
-        candidates = np.unique(np.concatenate([self._owner[ball], candidates])).astype(np.int64)
-        d = self.space.distances(q, nodes[candidates])
+        pool = [candidates]
+        for block in self._blocks:
+            pool.append(
+                block.owner[block.kd.query_ball_point(embedded[0], radius * (1 + 1e-9) + 1e-12)]
+            )
+        candidates = np.unique(np.concatenate(pool)).astype(np.int64)
+        return self._k_best(candidates, self.distance.from_many(nodes[candidates], q), k)
+
+    @staticmethod
+    def _k_best(candidates: np.ndarray, d: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
         order = np.lexsort((candidates, d))[:k]
         return candidates[order], d[order]
-
-    def _brute(self, Q: np.ndarray, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        D = self.space.pairwise_distances(Q, nodes)
-        idx = np.argmin(D, axis=1)
-        return idx, D[np.arange(len(Q)), idx]

@@ -1,45 +1,120 @@
-"""Steering methods: the local path between two configurations (HPP's ``SteeringMethod``).
+"""Straight local paths: geodesics of the configuration space, and the steering method
+making them (HPP's ``Straight``; the paper's local method of §3 and of the 2-DoF planner).
 
-:class:`StraightSteering` joins configurations by the geodesic of the configuration space
-(a straight translation with a rotation about a fixed axis, see
-:mod:`hpp_irrt.spaces.configuration_space`). ``extend`` cuts it at the RRT step ε — the
-"classical extension" of the paper. The locomotion planners add a curvature-bounded
-Bézier steering method for the character's bounding box.
+A straight local path from ``q0`` to ``q1`` is ``q(t) = q0 ⊕ (t/L)·(q1 ⊖ q0)`` on the space's
+steering group (R³ × SO(3) for a free flyer: the origin moves along a segment while the
+body turns about a fixed axis; R² × SO(2) for a planar root — *not* Pinocchio's SE(3) /
+SE(2) screw motion, see :mod:`hpp_irrt.spaces.configuration_space`). Its parameter is the
+natural metric's arc length: ``L = ‖W·(q1 ⊖ q0)‖`` (m), and the speed of every robot point
+per unit of ``t`` is at most the space's constant ``κ`` (:mod:`.point_speed`). Any piece of a
+straight path is the straight path between its ends, so trees store no parameters for it.
 """
 
 from __future__ import annotations
 
-from abc import ABC, abstractmethod
+from typing import Any
 
 import numpy as np
 
 from ..spaces.configuration_space import ConfigurationSpace
+from .base import SteeringMethod
+from .local_path import LocalPaths
 
 
-class SteeringMethod(ABC):
-    """Computes local paths; planners use ``extend`` to cut them at a length."""
+class StraightPaths(LocalPaths):
+    """Geodesic local paths (see the module docstring).
 
-    def __init__(self, space: ConfigurationSpace) -> None:
-        self.space = space
+    Args:
+        space: the configuration space.
+        Q0, Q1: end configurations, shape (K, nq).
+        V: ``Q1 ⊖ Q0`` if already known (saves a Pinocchio call).
 
-    @abstractmethod
-    def extend(
-        self, Q_from: np.ndarray, Q_to: np.ndarray, max_length: float
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Targets at most ``max_length`` along the local path from each ``Q_from`` to ``Q_to``.
+    Robot points move at most ``space.point_speed`` (``κ``) per metre of path.
+    """
 
-        Returns ``(Q_target, reached)``: the targets (K, nq) and whether each is ``Q_to``.
-        """
+    kind = "straight"
+
+    def __init__(
+        self,
+        space: ConfigurationSpace,
+        Q0: np.ndarray,
+        Q1: np.ndarray,
+        V: np.ndarray | None = None,
+    ) -> None:
+        Q0, Q1 = np.atleast_2d(Q0), np.atleast_2d(Q1)
+        self.V = space.differences(Q0, Q1) if V is None else np.atleast_2d(V)
+        super().__init__(space, Q0, Q1, space.weighted_norms(self.V))
+
+    def _fraction(self, edge: np.ndarray, t: np.ndarray) -> np.ndarray:
+        length = self.length[edge]
+        return np.where(length > 0, self._clip(edge, t) / np.where(length > 0, length, 1.0), 0.0)
+
+    def eval(self, edge, t):
+        edge = np.asarray(edge, dtype=np.int64)
+        u = self._fraction(edge, t)
+        return self.space.integrates(self.Q0[edge], u[:, None] * self.V[edge])
+
+    def derivative(self, edge, t):
+        edge = np.asarray(edge, dtype=np.int64)
+        length = self.length[edge]
+        scale = np.where(length > 0, 1.0 / np.where(length > 0, length, 1.0), 0.0)
+        return self.V[edge] * scale[:, None]
+
+    def speed_bound(self):
+        return np.full(len(self), self.space.point_speed)
+
+    def extract(self, t0, t1):
+        k = np.arange(len(self))
+        u0 = self._fraction(k, np.broadcast_to(t0, k.shape))
+        u1 = self._fraction(k, np.broadcast_to(t1, k.shape))
+        Q0 = self.space.integrates(self.Q0, u0[:, None] * self.V)
+        Q1 = self.space.integrates(self.Q0, u1[:, None] * self.V)
+        return StraightPaths(self.space, Q0, Q1, (u1 - u0)[:, None] * self.V)
+
+    def take(self, idx):
+        return StraightPaths(self.space, self.Q0[idx], self.Q1[idx], self.V[idx])
+
+    def reversed(self):
+        return StraightPaths(self.space, self.Q1, self.Q0, -self.V)  # exact on R^n x SO(n)
+
+    @classmethod
+    def concatenate(cls, parts):
+        first = parts[0]
+        return StraightPaths(
+            first.space,
+            np.concatenate([p.Q0 for p in parts]),
+            np.concatenate([p.Q1 for p in parts]),
+            np.concatenate([p.V for p in parts]),
+        )
 
 
 class StraightSteering(SteeringMethod):
-    """Geodesic local paths."""
+    """Joins configurations by geodesics (:class:`StraightPaths`); joins every pair."""
 
-    def extend(self, Q_from, Q_to, max_length):
-        V = self.space.differences(Q_from, Q_to)
-        length = self.space.weighted_norms(V)
-        reached = length <= max_length
-        scale = np.where(reached, 1.0, max_length / np.maximum(length, 1e-300))
-        targets = self.space.integrates(Q_from, scale[:, None] * V)
-        targets[reached] = np.atleast_2d(Q_to)[reached]
-        return targets, reached
+    kind = "straight"
+
+    def steer(self, Q0, Q1):
+        paths = StraightPaths(self.space, Q0, Q1)
+        return paths, np.ones(len(paths), dtype=bool)
+
+    def paths(self, Q0, Q1, params):
+        return StraightPaths(self.space, Q0, Q1)
+
+    def reversed(self) -> SteeringMethod:
+        return self  # the reverse of a geodesic is the geodesic back
+
+    def describe(self) -> dict[str, Any]:
+        names = [b.kind for b in self.space.blocks]
+        geodesic = (
+            "R3xSO3"
+            if names[:2] == ["vector", "so3"]
+            else "R2xSO2"
+            if names[:2] == ["vector", "so2"]
+            else "Rn"
+        )
+        return {
+            "kind": self.kind,
+            "geodesic": geodesic,
+            "formula": "q(t) = q0 (+) (t/L)(q1 (-) q0) on the product group, not the SE(n) "
+            "screw motion of pin.interpolate",
+        }

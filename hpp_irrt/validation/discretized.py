@@ -1,68 +1,76 @@
-"""Edge validation: the longest valid prefix of many edges, in batched collision calls.
+"""Discretised validation of local paths: the longest valid prefix of many edges, batched.
 
-An edge ``q0 → q1`` (a geodesic of the configuration space) of metric length ``d`` is
-discretised into ``n = ceil(d / resolution)`` samples at ``t = 1/n, 2/n, …, 1`` (``q0`` is
-assumed valid: it is a tree node). Samples of all edges are checked together, in batched
-calls of ``first_chunk`` samples per edge, then twice as many at each call up to ``chunk``,
-so that an edge stops costing checks at its first collision: in a planner's tree most
-extensions are blocked at their very first sample (a node against an obstacle extending
-toward it), and those cost one check, not a whole edge. The result of an edge is the
-parameter of its last valid sample: its *longest valid prefix* (HPP's ``PathValidation``);
-it does not depend on the chunk sizes.
+A local path of length ``L`` whose robot points move at most ``v`` per unit of parameter
+(:meth:`~hpp_irrt.steering.LocalPaths.speed_bound`) is sampled every ``δ = L/n`` with
+``n = ceil(L·v / (resolution·κ))`` — ``κ`` the space's point speed of straight paths, so a
+straight path is sampled every ``resolution`` metres of the natural metric, and a curve whose
+points move faster gets proportionally more samples. Samples of all edges are checked
+together, in batched calls of ``first_chunk`` samples per edge, then twice as many at each
+call up to ``chunk``, so that an edge stops costing checks at its first collision: in a
+planner's tree most extensions are blocked at their very first sample, and those cost one
+check. The result of an edge is the parameter of its last valid sample: its *longest valid
+prefix* (HPP's ``PathValidation``); it does not depend on the chunk sizes. The start of each
+local path is assumed valid (it is a tree node).
 
 Certified edges
-    With rotation weight ``w`` and robot radius ``r``, a step of metric length ``δ`` moves
-    every point of the body along a curve of length at most ``δ·√(1 + r²/w²)``; every
-    intermediate pose is therefore within ``m = ½·δ·√(1 + r²/w²)`` of a checked sample. If
-    samples are checked with a security margin ``m`` (:func:`certified_margin`), the whole
-    edge is collision free, not only its samples — which is why tests re-checking our paths
-    at a finer resolution never find a graze.
+    Between two samples ``δ`` apart no robot point moves more than ``v·δ ≤ resolution·κ``;
+    every intermediate pose is within ``m = ½·resolution·κ`` of a checked sample
+    (:func:`certified_margin`). Samples checked with that security margin certify the whole
+    edge — at the price of a free space shrunk by ``m`` everywhere, which is what the
+    continuous validation (:mod:`.continuous`) avoids.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from ..spaces.configuration_space import ConfigurationSpace
+from ..steering.local_path import LocalPaths
 from .collision import CollisionChecker
 
 
-def certified_margin(resolution: float, robot_radius: float, rotation_weight: float) -> float:
-    """Security margin (m) that makes discretised edge checks at ``resolution`` continuous."""
-    return 0.5 * resolution * math.sqrt(1.0 + (robot_radius / rotation_weight) ** 2)
+def certified_margin(resolution: float, point_speed: float) -> float:
+    """Security margin (m) that makes discretised checks every ``resolution`` metres of
+    straight path certified, for robot points moving ``point_speed`` (κ) per metre."""
+    return 0.5 * resolution * point_speed
 
 
 @dataclass
 class EdgeResults:
-    """Validation of K edges: last valid parameter, configuration there, edge lengths."""
+    """Validation of K local paths: the longest valid prefix of each.
 
-    t: np.ndarray  # (K,) in [0, 1]; 1 means the whole edge is valid
-    q: np.ndarray  # (K, nq) configuration at t
-    length: np.ndarray  # (K,) metric length of each whole edge
+    Attributes:
+        t: (K,) parameter where the valid prefix ends; ``t == length`` for a valid path.
+        q: (K, nq) configuration there.
+        length: (K,) length of each whole local path.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    length: np.ndarray
 
     @property
     def valid(self) -> np.ndarray:
-        return self.t >= 1.0
+        return self.t >= self.length
 
 
 class DiscretizedPathValidation:
-    """Validate geodesic edges by discretisation at ``resolution`` (metric units).
+    """Validate local paths by samples every ``resolution`` (see the module docstring).
 
     Args:
-        space: the configuration space.
         checker: the validity checker (its security margin decides whether edges are
-            certified, see the module docstring).
-        resolution: largest metric distance between consecutive checked samples.
+            certified: ``certified`` says whether it is at least :func:`certified_margin`).
+        resolution: sample spacing on straight paths, natural-metric metres.
         chunk: most samples per edge per batched call.
         first_chunk: samples per edge in the first call (then doubled at each call).
     """
 
+    kind = "discretized"
+
     def __init__(
         self,
-        space: ConfigurationSpace,
         checker: CollisionChecker,
         resolution: float,
         chunk: int = 32,
@@ -72,18 +80,39 @@ class DiscretizedPathValidation:
             raise ValueError(f"resolution must be > 0, got {resolution}")
         if not 1 <= first_chunk <= chunk:
             raise ValueError(f"need 1 <= first_chunk <= chunk, got {first_chunk}, {chunk}")
-        self.space, self.checker = space, checker
+        self.checker = checker
+        self.space = checker.space
         self.resolution = float(resolution)
         self.chunk = int(chunk)
         self.first_chunk = int(first_chunk)
 
-    def validate_edges(self, Q0: np.ndarray, Q1: np.ndarray) -> EdgeResults:
-        """Longest valid prefix of each edge ``Q0[k] → Q1[k]``."""
-        Q0, Q1 = np.atleast_2d(Q0), np.atleast_2d(Q1)
-        V = self.space.differences(Q0, Q1)
-        length = self.space.weighted_norms(V)
-        n = np.ceil(length / self.resolution).astype(np.int64)
-        last = np.zeros(len(Q0), dtype=np.int64)  # index of the last valid sample
+    @property
+    def certified(self) -> bool:
+        """Whether accepted edges are collision free between their samples too."""
+        needed = certified_margin(self.resolution, self.space.point_speed)
+        return bool(self.checker.security_margin >= needed * (1 - 1e-12))
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind,
+            "resolution": self.resolution,
+            "security_margin": self.checker.security_margin,
+            "certified": self.certified,
+        }
+
+    def samples(self, paths: LocalPaths) -> np.ndarray:
+        """Number of samples ``n`` of each local path (0 for a path of length 0)."""
+        step = self.resolution * self.space.point_speed
+        if not np.isfinite(step):  # no point-speed bound: space metric spacing
+            speed, step = np.ones(len(paths)), self.resolution
+        else:
+            speed = paths.speed_bound()
+        return np.ceil(paths.length * speed / step - 1e-9).astype(np.int64)
+
+    def validate(self, paths: LocalPaths) -> EdgeResults:
+        """Longest valid prefix of each local path."""
+        n = self.samples(paths)
+        last = np.zeros(len(paths), dtype=np.int64)  # index of the last valid sample
         alive = np.flatnonzero(n > 0)
         j0, size = 1, self.first_chunk
         while alive.size:
@@ -91,7 +120,7 @@ class DiscretizedPathValidation:
             edge = np.repeat(alive, counts)
             starts = np.cumsum(counts) - counts
             j = j0 + np.arange(edge.size) - np.repeat(starts, counts)
-            points = self.space.along(Q0, V, edge, j / n[edge])
+            points = paths.eval(edge, j / n[edge] * paths.length[edge])
             hits = self.checker.collisions(points)
             last[alive] = j0 + counts - 1
             hit_edges, first = np.unique(edge[hits], return_index=True)
@@ -100,11 +129,8 @@ class DiscretizedPathValidation:
             alive = alive[~done]
             j0 += size
             size = min(2 * size, self.chunk)
-        t = np.where(n > 0, last / np.maximum(n, 1), 1.0)
-        q = self.space.integrates(Q0, t[:, None] * V)
-        return EdgeResults(t, q, length)
-
-    def validate(self, q0: np.ndarray, q1: np.ndarray) -> tuple[float, np.ndarray]:
-        """Longest valid prefix of one edge: ``(t, q(t))``."""
-        result = self.validate_edges(q0[None, :], q1[None, :])
-        return float(result.t[0]), result.q[0]
+        t = np.where(n > 0, last / np.maximum(n, 1), 1.0) * paths.length
+        t = np.where(last >= n, paths.length, t)  # exact end for a valid path
+        q = paths.eval(np.arange(len(paths)), t)
+        q[last >= n] = paths.Q1[last >= n]
+        return EdgeResults(t, q, paths.length.copy())

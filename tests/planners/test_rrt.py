@@ -78,13 +78,13 @@ def test_extension_outcomes_on_a_constructed_case(hole):
         ]
     )
     samples[0, 0] = -0.05  # the wall's face is at x = -0.05: 1 cm of progress only
-    result = extend(hole, steering, tree, samples, 0.2, q_goal=hole.q_goal)
+    result = extend(tree, steering, hole.path_validation, samples, 0.2, q_goal=hole.q_goal)
     assert list(result.outcome) == [Extension.COLLISION, Extension.REACHED, Extension.ADVANCED]
     assert tree.collisions[0] == 1 and tree.extensions[0] == 1
     far = extend(
-        hole,
-        steering,
         Tree(space, np.array([-0.5, 0.5, 0.5, 0, 0, 0, 1])),
+        steering,
+        hole.path_validation,
         np.array([[0.5, 0.5, 0.5, 0, 0, 0, 1]]),
         0.6,
     )

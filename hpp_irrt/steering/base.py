@@ -1,0 +1,76 @@
+"""The steering-method interface (HPP's ``SteeringMethod``) and its reversal.
+
+A steering method joins configurations by local paths (:mod:`.local_path`); planners,
+path optimizers and the path validation only use this interface, so a curved local method
+(:mod:`.bezier`) plugs in where the straight one (:mod:`.straight`) is today.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any
+
+import numpy as np
+
+from ..spaces.configuration_space import ConfigurationSpace
+from .local_path import LocalPaths
+
+
+class SteeringMethod(ABC):
+    """Makes local paths between configurations (HPP's ``SteeringMethod``).
+
+    ``steer`` may refuse pairs it cannot join (a Bézier curve beyond its curvature bound):
+    it returns the local paths and a mask of the pairs joined; refused pairs hold a
+    placeholder that must not be used.
+    """
+
+    kind: str = "steering"
+    #: parameters per local path stored by trees (``LocalPaths.n_params``)
+    n_params: int = 0
+
+    def __init__(self, space: ConfigurationSpace) -> None:
+        self.space = space
+
+    @abstractmethod
+    def steer(self, Q0: np.ndarray, Q1: np.ndarray) -> tuple[LocalPaths, np.ndarray]:
+        """Local paths ``Q0[k] → Q1[k]`` and whether each pair could be joined."""
+
+    @abstractmethod
+    def paths(self, Q0: np.ndarray, Q1: np.ndarray, params: np.ndarray) -> LocalPaths:
+        """Rebuild stored local paths from their end points and ``params``."""
+
+    def steer_one(self, q0: np.ndarray, q1: np.ndarray) -> LocalPaths | None:
+        """The local path ``q0 → q1``, or ``None`` if this method cannot join them."""
+        paths, ok = self.steer(np.asarray(q0)[None, :], np.asarray(q1)[None, :])
+        return paths if ok[0] else None
+
+    def reversed(self) -> SteeringMethod:
+        """Steering for a tree grown from the goal: ``steer(a, b)`` is the reverse of this
+        method's ``b → a`` path, so that the solution runs forward along its curves."""
+        return ReversedSteering(self)
+
+    def describe(self) -> dict[str, Any]:
+        """What a record needs to rebuild this steering method (and re-check its paths)."""
+        return {"kind": self.kind}
+
+
+class ReversedSteering(SteeringMethod):
+    """``steer(a, b) = base.steer(b, a).reversed()`` (see :meth:`SteeringMethod.reversed`)."""
+
+    def __init__(self, base: SteeringMethod) -> None:
+        super().__init__(base.space)
+        self.base = base
+        self.kind, self.n_params = base.kind, base.n_params
+
+    def steer(self, Q0, Q1):
+        paths, ok = self.base.steer(Q1, Q0)
+        return paths.reversed(), ok
+
+    def paths(self, Q0, Q1, params):
+        return self.base.paths(Q0, Q1, params)
+
+    def reversed(self) -> SteeringMethod:
+        return self.base
+
+    def describe(self) -> dict[str, Any]:
+        return self.base.describe()
