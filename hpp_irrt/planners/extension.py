@@ -1,8 +1,9 @@
 """The classical extension of RRT, batched, with the paper's classification of outcomes.
 
 For each sample ``q_rand``: the nearest node ``q_near`` (under the tree's distance); the
-local path ``q_near → q_rand`` of the steering method, cut at length ε; the longest valid
-prefix of that piece. The outcome is classified (paper §3.2.5):
+local path from ``q_near`` heading for ``q_rand`` (``SteeringMethod.toward``: the exact one
+where it exists, else one reaching ``q_rand``'s position), cut at length ε; the longest
+valid prefix of that piece. The outcome is classified (paper §3.2.5):
 
 - ``COLLISION``: nothing valid (the prefix is shorter than one resolution step);
 - ``OBSTACLE``: stopped short by an obstacle at ``q_new``;
@@ -62,7 +63,7 @@ def extend(
     as ``q_near`` of the same round); ``q_goal`` labels new nodes with their distance to it."""
     k = len(Q_rand)
     near, _ = tree.nearest_many(Q_rand)
-    paths, joined = steering.steer(tree.nodes[near], Q_rand)
+    paths, joined, _ = steering.toward(tree.nodes[near], Q_rand)
     reached = paths.length <= step
     tried = np.flatnonzero(joined)
     cut = paths.take(tried)

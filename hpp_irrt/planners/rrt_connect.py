@@ -73,11 +73,11 @@ class RRTConnect(Planner):
             return None
         Q_new = tree_a.nodes[new]
         near, _ = tree_b.nearest_many(Q_new)
-        paths, joinable = self.tree_steering(b).steer(tree_b.nodes[near], Q_new)
+        paths, joinable, exact = self.tree_steering(b).toward(tree_b.nodes[near], Q_new)
         tried = np.flatnonzero(joinable)
         paths, near_tried, new_tried = paths.take(tried), near[tried], new[tried]
         result = self.validation.validate(paths)
-        joined = np.flatnonzero(result.valid)
+        joined = np.flatnonzero(result.valid & exact[tried])
         if joined.size:
             k = int(joined[0])
             link = paths.take(np.array([k]))

@@ -39,6 +39,23 @@ class SteeringMethod(ABC):
     def paths(self, Q0: np.ndarray, Q1: np.ndarray, params: np.ndarray) -> LocalPaths:
         """Rebuild stored local paths from their end points and ``params``."""
 
+    def toward(self, Q0: np.ndarray, Q1: np.ndarray) -> tuple[LocalPaths, np.ndarray, np.ndarray]:
+        """Local paths *heading for* ``Q1`` — what a tree extends along toward samples.
+
+        Returns ``(paths, joined, exact)``: where ``exact``, the path ends at ``Q1``; elsewhere
+        a method may end it at another configuration of ``Q1``'s position (a Bézier curve
+        arriving along its chord when the sample's own heading is beyond the curvature
+        bound). The default is :meth:`steer`, exact everywhere.
+        """
+        paths, joined = self.steer(Q0, Q1)
+        return paths, joined, joined.copy()
+
+    def away(self, Q0: np.ndarray, Q1: np.ndarray) -> tuple[LocalPaths, np.ndarray, np.ndarray]:
+        """Like :meth:`toward` with the free heading at the start: local paths from ``Q0``'s
+        position (its own heading where possible) to ``Q1`` exactly."""
+        paths, joined = self.steer(Q0, Q1)
+        return paths, joined, joined.copy()
+
     def steer_one(self, q0: np.ndarray, q1: np.ndarray) -> LocalPaths | None:
         """The local path ``q0 → q1``, or ``None`` if this method cannot join them."""
         paths, ok = self.steer(np.asarray(q0)[None, :], np.asarray(q1)[None, :])
@@ -65,6 +82,12 @@ class ReversedSteering(SteeringMethod):
     def steer(self, Q0, Q1):
         paths, ok = self.base.steer(Q1, Q0)
         return paths.reversed(), ok
+
+    def toward(self, Q0, Q1):
+        # a tree grown from the goal reaches a sample backwards along a forward path that
+        # *leaves* the sample's position: the free heading is at the sample's end
+        paths, ok, exact = self.base.away(Q1, Q0)
+        return paths.reversed(), ok, exact
 
     def paths(self, Q0, Q1, params):
         return self.base.paths(Q0, Q1, params)

@@ -129,16 +129,19 @@ def _extrema_on_unit(coeffs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 class BezierPaths(LocalPaths):
-    """Cubic Bézier local paths of a planar root (see the module docstring).
+    """Cubic Bézier local paths of a planar root, and turns in place (see the module
+    docstring).
 
     Args:
         space: a planar-root configuration space.
         P: control points, shape (K, 4, 2).
-        direction: ``+1`` forward / ``−1`` backward, shape (K,).
+        direction: ``+1`` forward, ``−1`` backward, ``0`` a turn in place, shape (K,).
         options: the steering options (backward cost).
+        turn: for turns in place, ``(θ0, Δθ)`` per path, shape (K, 2) (ignored elsewhere).
     """
 
     kind = "bezier"
+    #: stored parameters: ``(P1x, P1y, P2x, P2y, d)``, or ``(θ0, Δθ, 0, 0, 0)`` for a turn
     n_params = 5
 
     def __init__(
@@ -147,27 +150,38 @@ class BezierPaths(LocalPaths):
         P: np.ndarray,
         direction: np.ndarray,
         options: BezierOptions,
+        turn: np.ndarray | None = None,
     ) -> None:
         self.P = np.asarray(P, dtype=float).reshape(-1, 4, 2)
         self.direction = np.asarray(direction, dtype=float).reshape(-1)
+        self.turn = np.zeros((len(self.P), 2)) if turn is None else np.asarray(turn, float)
+        self.turn = self.turn.reshape(-1, 2)
         self.options = options
+        self.space = space
+        self.turning = self.direction == 0
         Q0 = self._configurations(np.zeros(len(self.P)))
         Q1 = self._configurations(np.ones(len(self.P)))
         super().__init__(space, Q0, Q1, self._lengths())
 
     # -- geometry ---------------------------------------------------------------------------
-    def _configurations(self, u: np.ndarray, P: np.ndarray | None = None, d=None) -> np.ndarray:
-        P = self.P if P is None else P
-        d = self.direction if d is None else d
+    def _configurations(self, u: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
+        idx = np.arange(len(self.P)) if idx is None else idx
+        P, d = self.P[idx], self.direction[idx]
         xy = _bernstein(P, u)
         vel, _ = _velocity(P, u)
         heading = d[:, None] * vel
         norm = np.linalg.norm(heading, axis=-1, keepdims=True)
         heading = np.where(norm > 1e-300, heading / np.where(norm > 1e-300, norm, 1.0), [1.0, 0.0])
+        turning = self.turning[idx]
+        if turning.any():
+            theta = self.turn[idx, 0] + u * self.turn[idx, 1]
+            spin = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+            heading[turning] = spin[turning]
+            xy[turning] = P[turning, 0]
         return np.concatenate([xy, heading], axis=-1)
 
     def _weights(self) -> np.ndarray:
-        return np.where(self.direction > 0, 1.0, self.options.backward_cost)
+        return np.where(self.direction >= 0, 1.0, self.options.backward_cost)
 
     def _lengths(self) -> np.ndarray:
         u = np.broadcast_to(_GAUSS_U, (len(self.P), len(_GAUSS_U)))
@@ -177,16 +191,18 @@ class BezierPaths(LocalPaths):
         turn = np.abs(_cross(vel, acc)) / np.where(speed2 > 1e-300, speed2, np.inf)
         w = self.space.rotation_weight
         k = self._weights()[:, None]
-        return np.sqrt((k * speed) ** 2 + (w * turn) ** 2) @ _GAUSS_W
+        length = np.sqrt((k * speed) ** 2 + (w * turn) ** 2) @ _GAUSS_W
+        return np.where(self.turning, w * np.abs(self.turn[:, 1]), length)
 
     def curvature(self, u: np.ndarray) -> np.ndarray:
-        """Signed curvature of each curve at parameters ``u`` (K, G) (1/m)."""
+        """Signed curvature of each curve at parameters ``u`` (K, G) (1/m; 0 for turns)."""
         vel, acc = _velocity(self.P, u)
         speed = np.linalg.norm(vel, axis=-1)
-        return _cross(vel, acc) / np.where(speed > 1e-300, speed, np.inf) ** 3
+        kappa = _cross(vel, acc) / np.where(speed > 1e-300, speed, np.inf) ** 3
+        return np.where(self.turning[:, None], 0.0, kappa)
 
     def min_speed(self) -> np.ndarray:
-        """``min_u ‖ċ(u)‖`` (exact), per curve."""
+        """``min_u ‖ċ(u)‖`` (exact), per curve (0 for turns)."""
         A, BC = _hodograph(self.P)
         B, C = BC[:, 0], BC[:, 1]
         # ‖A + Bu + Cu²‖² = a0 + a1 u + a2 u² + a3 u³ + a4 u⁴
@@ -215,7 +231,9 @@ class BezierPaths(LocalPaths):
     # -- LocalPaths ----------------------------------------------------------------------
     @property
     def params(self) -> np.ndarray:
-        return np.concatenate([self.P[:, 1], self.P[:, 2], self.direction[:, None]], axis=1)
+        inner = np.concatenate([self.P[:, 1], self.P[:, 2]], axis=1)
+        inner[self.turning] = np.c_[self.turn[self.turning], np.zeros((self.turning.sum(), 2))]
+        return np.concatenate([inner, self.direction[:, None]], axis=1)
 
     def _u(self, edge: np.ndarray, t: np.ndarray) -> np.ndarray:
         length = self.length[edge]
@@ -223,25 +241,28 @@ class BezierPaths(LocalPaths):
 
     def eval(self, edge, t):
         edge = np.asarray(edge, dtype=np.int64)
-        u = self._u(edge, t)
-        return self._configurations(u, self.P[edge], self.direction[edge])
+        return self._configurations(self._u(edge, t), edge)
 
     def derivative(self, edge, t):
         edge = np.asarray(edge, dtype=np.int64)
         u = self._u(edge, t)
         vel, acc = _velocity(self.P[edge], u)
         speed2 = (vel * vel).sum(-1)
-        turn = _cross(vel, acc) / np.where(speed2 > 1e-300, speed2, np.inf)
+        spin = _cross(vel, acc) / np.where(speed2 > 1e-300, speed2, np.inf)
+        turning = self.turning[edge]
+        vel[turning], spin[turning] = 0.0, self.turn[edge[turning], 1]
         length = self.length[edge]
         scale = np.where(length > 0, 1.0 / np.where(length > 0, length, 1.0), 0.0)
-        return np.concatenate([vel, turn[:, None]], axis=1) * scale[:, None]
+        return np.concatenate([vel, spin[:, None]], axis=1) * scale[:, None]
 
     def speed_bound(self):
         arm = float(self.space.lever_arms[2])
         hull = 3.0 * np.linalg.norm(np.diff(self.P, axis=1), axis=-1).max(axis=1)
         low = self.min_speed()
-        turn = self.max_turn() / np.where(low > 1e-12, low, np.nan) ** 2
-        bound = (hull + arm * turn) / np.where(self.length > 0, self.length, np.inf)
+        spin = self.max_turn() / np.where(low > 1e-12, low, np.nan) ** 2
+        spin = np.where(self.turning, np.abs(self.turn[:, 1]), spin)
+        hull = np.where(self.turning, 0.0, hull)
+        bound = (hull + arm * spin) / np.where(self.length > 0, self.length, np.inf)
         return np.where(self.length > 0, np.nan_to_num(bound, nan=np.inf), 0.0)
 
     def extract(self, t0, t1):
@@ -253,13 +274,17 @@ class BezierPaths(LocalPaths):
         P = _subdivide(self.P, lo, hi)
         P[flip] = P[flip, ::-1]
         d = np.where(flip, -self.direction, self.direction)
-        return BezierPaths(self.space, P, d, self.options)
+        turn = np.c_[self.turn[:, 0] + u0 * self.turn[:, 1], (u1 - u0) * self.turn[:, 1]]
+        return BezierPaths(self.space, P, d, self.options, turn)
 
     def take(self, idx):
-        return BezierPaths(self.space, self.P[idx], self.direction[idx], self.options)
+        return BezierPaths(
+            self.space, self.P[idx], self.direction[idx], self.options, self.turn[idx]
+        )
 
     def reversed(self):
-        return BezierPaths(self.space, self.P[:, ::-1], -self.direction, self.options)
+        turn = np.c_[self.turn[:, 0] + self.turn[:, 1], -self.turn[:, 1]]
+        return BezierPaths(self.space, self.P[:, ::-1], -self.direction, self.options, turn)
 
     @classmethod
     def concatenate(cls, parts):
@@ -268,6 +293,7 @@ class BezierPaths(LocalPaths):
             np.concatenate([p.P for p in parts]),
             np.concatenate([p.direction for p in parts]),
             parts[0].options,
+            np.concatenate([p.turn for p in parts]),
         )
 
 
@@ -320,23 +346,87 @@ class BezierSteering(SteeringMethod):
         moving = paths.min_speed() > 1e-6 * np.maximum(chord, 1e-12)
         return (chord >= 1e-12) & moving & (bend <= self.options.max_curvature)
 
+    def turns(self, Q0: np.ndarray, heading: np.ndarray) -> BezierPaths:
+        """Turns in place from ``Q0`` to the unit ``heading`` vectors (the shorter way)."""
+        theta0 = np.arctan2(Q0[:, 3], Q0[:, 2])
+        delta = np.arctan2(
+            Q0[:, 2] * heading[:, 1] - Q0[:, 3] * heading[:, 0],
+            Q0[:, 2] * heading[:, 0] + Q0[:, 3] * heading[:, 1],
+        )
+        P = np.repeat(Q0[:, None, :2], 4, axis=1)
+        return BezierPaths(self.space, P, np.zeros(len(Q0)), self.options, np.c_[theta0, delta])
+
     def steer(self, Q0, Q1):
         Q0, Q1 = np.atleast_2d(Q0), np.atleast_2d(Q1)
         forward = self._curves(Q0, Q1, 1.0)
         ok = self.feasible(forward, Q0, Q1)
-        if not self.options.backward:
-            return forward, ok
-        backward = self._curves(Q0, Q1, -1.0)
-        ok_back = self.feasible(backward, Q0, Q1)
-        use_back = ok_back & (~ok | (backward.length < forward.length))
-        P = np.where(use_back[:, None, None], backward.P, forward.P)
-        d = np.where(use_back, -1.0, 1.0)
-        return BezierPaths(self.space, P, d, self.options), ok | ok_back
+        P, d, turn = forward.P, forward.direction, forward.turn.copy()
+        if self.options.backward:
+            backward = self._curves(Q0, Q1, -1.0)
+            ok_back = self.feasible(backward, Q0, Q1)
+            use_back = ok_back & (~ok | (backward.length < forward.length))
+            P = np.where(use_back[:, None, None], backward.P, P)
+            d = np.where(use_back, -1.0, d)
+            ok = ok | ok_back
+        # the same place, another heading: a turn in place
+        same = np.linalg.norm(Q1[:, :2] - Q0[:, :2], axis=1) < 1e-12
+        if same.any():
+            spin = self.turns(Q0[same], Q1[same, 2:4])
+            P[same], d[same], turn[same] = spin.P, 0.0, spin.turn
+            ok[same] = True
+        return BezierPaths(self.space, P, d, self.options, turn), ok
+
+    def _free_heading(self, Q0, Q1, free_end: bool):
+        """Local paths heading for ``Q1`` (``free_end``) or leaving ``Q0`` (not ``free_end``).
+
+        Exact curves where feasible; elsewhere the free end's heading is replaced by the
+        chord direction (forward) or its opposite (backward), whichever is feasible and
+        shorter — a walker heading for a point rather than for a pose. Heading for a point
+        *behind* (more than 90° off the current heading) starts by turning in place to face
+        it, as a person turns around rather than walking a loop (``toward`` only).
+        """
+        paths, ok = self.steer(Q0, Q1)
+        exact = ok.copy()
+        chord = Q1[:, :2] - Q0[:, :2]
+        norm = np.linalg.norm(chord, axis=1, keepdims=True)
+        heading = chord / np.where(norm > 0, norm, 1.0)
+        behind = (np.einsum("ij,ij->i", Q0[:, 2:4], heading) < 0) & (norm[:, 0] > 0)
+        retry = np.flatnonzero(~ok & ~(behind & free_end))
+        P, d, turn = paths.P.copy(), paths.direction.copy(), paths.turn.copy()
+        if retry.size:
+            best_P = np.zeros((retry.size, 4, 2))
+            best_d, best_len = np.zeros(retry.size), np.full(retry.size, np.inf)
+            for sign in (1.0, -1.0) if self.options.backward else (1.0,):
+                A, B = Q0[retry].copy(), Q1[retry].copy()
+                (B if free_end else A)[:, 2:4] = sign * heading[retry]
+                candidate, good = self.steer(A, B)
+                better = good & (candidate.length < best_len)
+                best_P[better], best_d[better] = candidate.P[better], candidate.direction[better]
+                best_len[better] = candidate.length[better]
+            best_ok = np.isfinite(best_len)
+            use = retry[best_ok]
+            P[use], d[use], turn[use] = best_P[best_ok], best_d[best_ok], 0.0
+            ok[use] = True
+        spin = np.flatnonzero(behind & free_end & ~exact) if free_end else np.zeros(0, int)
+        if spin.size:
+            turns = self.turns(Q0[spin], heading[spin])
+            P[spin], d[spin], turn[spin] = turns.P, 0.0, turns.turn
+            ok[spin] = True
+        return BezierPaths(self.space, P, d, self.options, turn), ok, exact
+
+    def toward(self, Q0, Q1):
+        return self._free_heading(np.atleast_2d(Q0), np.atleast_2d(Q1), free_end=True)
+
+    def away(self, Q0, Q1):
+        return self._free_heading(np.atleast_2d(Q0), np.atleast_2d(Q1), free_end=False)
 
     def paths(self, Q0, Q1, params):
         Q0, Q1, params = np.atleast_2d(Q0), np.atleast_2d(Q1), np.atleast_2d(params)
         P = np.stack([Q0[:, :2], params[:, 0:2], params[:, 2:4], Q1[:, :2]], axis=1)
-        return BezierPaths(self.space, P, params[:, 4], self.options)
+        turning = params[:, 4] == 0
+        P[turning] = Q0[turning, None, :2]
+        turn = np.where(turning[:, None], params[:, 0:2], 0.0)
+        return BezierPaths(self.space, P, params[:, 4], self.options, turn)
 
     def describe(self) -> dict[str, Any]:
         return {
