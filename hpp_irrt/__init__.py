@@ -35,10 +35,10 @@ from .planners import (
     Solution,
 )
 from .problem import Problem, load_problem, shipped_problems
-from .run import RunRecord, make_planner, plan
+from .records import Record, RecordError, RunRecord, SessionRecord, SessionRecordError
+from .run import make_planner, plan
 from .sampling import SamplingOptions
 from .session import InteractiveSession, SessionResult, replay
-from .session_record import SessionRecord, SessionRecordError
 from .steering import SteeringMethod, StraightSteering
 from .termination import ExternalStop, IterationLimit, TerminationCondition, TimeLimit
 from .tree import Tree
@@ -112,6 +112,8 @@ __all__ = [
     "RRTOptions",
     "RandomShortcut",
     "RandomShortcutOptions",
+    "Record",
+    "RecordError",
     "RobotModel",
     "RunRecord",
     "Scene",

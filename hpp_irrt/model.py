@@ -15,8 +15,14 @@ collision geometries are attached to the universe joint of the robot's geometry 
 that one :func:`pinocchio.computeCollisions` call checks the robot against everything.
 
 Bad files fail early with a :class:`~hpp_irrt.errors.ModelError` naming the file, the link
-and the value: malformed XML (with line and column), a mesh that does not exist, an unknown
-root-joint type.
+and the value: malformed XML (with line and column), a mesh that does not exist or that Coal
+cannot read (an unsupported format, an empty or corrupt file), an unknown root-joint type.
+The files a model was built from (the URDF and its meshes) are kept, so that a record can
+fingerprint their content.
+
+URDFs are parsed with the standard library's XML parser rather than ``yourdfpy``: it gives
+the line and column of a syntax error, and ``yourdfpy`` accepts (and validates as correct)
+meshes that Coal then cannot read.
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -72,10 +79,15 @@ def resolve_uri(uri: str, base_dir: Path, package_dirs: list[str]) -> Path | Non
 
 
 def check_urdf(urdf: Path, package_dirs: list[str]) -> ET.Element:
-    """Parse ``urdf`` and check that every mesh it references exists.
+    """Parse ``urdf`` and check that every mesh it references exists and can be read.
 
     Raises :class:`ModelError` naming the file (and line/column, or link and mesh).
     """
+    return _check_urdf(urdf, package_dirs)[0]
+
+
+def _check_urdf(urdf: Path, package_dirs: list[str]) -> tuple[ET.Element, list[Path]]:
+    """:func:`check_urdf`, also returning the resolved mesh files (each once, in order)."""
     if not urdf.is_file():
         raise ModelError(f"{urdf}: no such URDF file")
     try:
@@ -90,6 +102,7 @@ def check_urdf(urdf: Path, package_dirs: list[str]) -> ET.Element:
     if root.find("link") is None:
         raise ModelError(f"{urdf}: malformed URDF: no <link> element")
     links = {link.get("name") for link in root.iter("link")}
+    meshes: list[Path] = []
     for joint in root.iter("joint"):
         for end in ("parent", "child"):
             tag = joint.find(end)
@@ -107,13 +120,58 @@ def check_urdf(urdf: Path, package_dirs: list[str]) -> ET.Element:
                 if mesh is None:
                     continue
                 filename = mesh.get("filename", "")
-                if resolve_uri(filename, urdf.parent, package_dirs) is None:
+                where = f"{urdf}: link {link.get('name')!r} ({kind})"
+                found = resolve_uri(filename, urdf.parent, package_dirs)
+                if found is None:
                     raise ModelError(
-                        f"{urdf}: link {link.get('name')!r} ({kind}): mesh file {filename!r} not "
-                        f"found (searched relative to {urdf.parent} and in package dirs "
-                        f"{package_dirs})"
+                        f"{where}: mesh file {filename!r} not found (searched relative to "
+                        f"{urdf.parent} and in package dirs {package_dirs})"
                     )
-    return root
+                found = found.resolve()
+                if found not in meshes:
+                    check_mesh(found, where)
+                    meshes.append(found)
+    return root, meshes
+
+
+#: Common mesh formats Coal reads through Assimp (which reads others too), for messages.
+MESH_FORMATS = ("STL", "OBJ", "DAE", "PLY", "OFF", "glTF", "GLB", "3DS", "FBX")
+
+
+def _assimp_reason(dump: str) -> str:
+    """The reason in Coal's C++ error dump: the lines between ``message:`` and ``Hint:``."""
+    lines = [line.strip() for line in dump.splitlines()]
+    starts = [i for i, line in enumerate(lines) if line.startswith("message:")]
+    body = lines[starts[0] + 1 :] if starts else lines  # after "Could not load resource X"
+    reason = " ".join(line for line in body if line and not line.startswith("Hint:"))
+    return reason or "unreadable"
+
+
+def check_mesh(path: Path, where: str) -> None:
+    """Refuse a mesh Coal cannot read, with a message naming the file and the formats.
+
+    Coal's own error is a C++ dump ending in "the mesh directory may be wrong", even when
+    the file exists but its format is unknown or its content broken.
+    """
+    formats = ", ".join(MESH_FORMATS)
+    if not path.is_file():
+        raise ModelError(f"{where}: mesh {path} is not a file")
+    try:
+        bvh = coal.MeshLoader().load(str(path), np.ones(3))
+    except (ValueError, RuntimeError) as exc:
+        reason = _assimp_reason(str(exc))
+        if "no suitable reader" in reason.lower():
+            raise ModelError(
+                f"{where}: mesh {path}: unsupported mesh format "
+                f"{path.suffix or '(no extension)'!r}; supported formats: {formats} "
+                "(and the other formats of Assimp)"
+            ) from None
+        raise ModelError(
+            f"{where}: mesh {path} is not a readable {path.suffix.lstrip('.').upper()} "
+            f"file: {reason}"
+        ) from None
+    if bvh.num_tris == 0:
+        raise ModelError(f"{where}: mesh {path} has no triangles")
 
 
 _PRIMITIVES = {"box": {"size": 3}, "cylinder": {"radius": 1, "length": 1}, "sphere": {"radius": 1}}
@@ -162,6 +220,12 @@ class RobotModel:
     visual_model: pin.GeometryModel
     urdf: Path
     root_joint: str
+    meshes: list[Path] = field(default_factory=list)  # the mesh files it was built from
+
+    @property
+    def files(self) -> list[Path]:
+        """The files the robot was built from: its URDF, then its meshes."""
+        return [self.urdf, *self.meshes]
 
     @property
     def nq(self) -> int:
@@ -196,6 +260,57 @@ class RobotModel:
                 radius = max(radius, float(np.linalg.norm(point[:2] if horizontal else point)))
         return radius
 
+    def min_width(self) -> float | None:
+        """Smallest width (m) of the robot's collision geometry: the least distance between
+        two parallel planes enclosing it, over the facet normals of its convex hull (exact
+        for boxes and meshes; spheres and cylinders are sampled). ``None`` for shapes
+        without points to take (capsules, cones, half-spaces...).
+
+        Cheap, and enough to tell a user that a passage is narrower than the robot.
+        """
+        from scipy.spatial import ConvexHull, QhullError
+
+        data = self.model.createData()
+        gdata = self.collision_model.createData()
+        q = pin.neutral(self.model)
+        pin.updateGeometryPlacements(self.model, data, self.collision_model, gdata, q)
+        root = data.oMi[1] if self.model.njoints > 1 else pin.SE3.Identity()
+        points = []
+        for i, obj in enumerate(self.collision_model.geometryObjects):
+            local = _shape_points(obj.geometry)
+            if local is None:
+                return None
+            placement = root.actInv(gdata.oMg[i])
+            points.append(local @ placement.rotation.T + placement.translation)
+        cloud = np.concatenate(points)
+        try:
+            normals = ConvexHull(cloud).equations[:, :3]
+        except QhullError:  # flat or degenerate: no volume, no width
+            return 0.0
+        projections = cloud @ normals.T
+        return float((projections.max(axis=0) - projections.min(axis=0)).min())
+
+
+def _shape_points(shape) -> np.ndarray | None:
+    """Points whose convex hull is (or samples) a Coal shape, in its own frame."""
+    if isinstance(shape, coal.Box):
+        h = np.asarray(shape.halfSide)
+        return np.array(np.meshgrid(*zip(-h, h, strict=True))).T.reshape(-1, 3)
+    if isinstance(shape, coal.Sphere):
+        n = 400
+        z = np.linspace(-1.0, 1.0, n)
+        phi = np.pi * (3.0 - np.sqrt(5.0)) * np.arange(n)
+        r = np.sqrt(1.0 - z**2)
+        return shape.radius * np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
+    if isinstance(shape, coal.Cylinder):
+        a = np.linspace(0.0, 2.0 * np.pi, 128, endpoint=False)
+        rim = np.column_stack([shape.radius * np.cos(a), shape.radius * np.sin(a)])
+        ends = (-shape.halfLength, shape.halfLength)
+        return np.vstack([np.column_stack([rim, np.full(len(a), z)]) for z in ends])
+    if isinstance(shape, coal.BVHModelBase):
+        return np.asarray(shape.vertices())
+    return None
+
 
 def load_robot(
     urdf: str | Path, root_joint: str, package_dirs: list[str] | None = None
@@ -204,7 +319,7 @@ def load_robot(
     urdf = Path(urdf).expanduser().resolve()
     joint = make_root_joint(root_joint)
     dirs = _package_dirs_for(urdf, package_dirs)
-    check_urdf(urdf, dirs)
+    _, meshes = _check_urdf(urdf, dirs)
     try:
         model = pin.buildModelFromUrdf(str(urdf), joint)
         collision = pin.buildGeomFromUrdf(
@@ -216,7 +331,7 @@ def load_robot(
     if len(collision.geometryObjects) == 0:
         raise ModelError(f"{urdf}: the robot has no <collision> geometry: nothing to check")
     model.name = model.name or urdf.stem
-    return RobotModel(model, collision, visual, urdf, root_joint)
+    return RobotModel(model, collision, visual, urdf, root_joint, meshes)
 
 
 @dataclass
@@ -226,6 +341,12 @@ class Scene:
     urdfs: list[Path] = field(default_factory=list)
     collision_objects: list[pin.GeometryObject] = field(default_factory=list)
     visual_objects: list[pin.GeometryObject] = field(default_factory=list)
+    meshes: list[Path] = field(default_factory=list)  # the mesh files of its URDFs
+
+    @property
+    def files(self) -> list[Path]:
+        """The files the scene was built from: its URDFs, then their meshes."""
+        return [*self.urdfs, *self.meshes]
 
 
 def _world_objects(urdf: Path, kind: pin.GeometryType, dirs: list[str]) -> list[pin.GeometryObject]:
@@ -256,13 +377,14 @@ def load_scene(urdfs: list[str | Path], package_dirs: list[str] | None = None) -
     for entry in urdfs:
         urdf = Path(entry).expanduser().resolve()
         dirs = _package_dirs_for(urdf, package_dirs)
-        check_urdf(urdf, dirs)
+        _, meshes = _check_urdf(urdf, dirs)
         try:
             scene.collision_objects += _world_objects(urdf, pin.GeometryType.COLLISION, dirs)
             scene.visual_objects += _world_objects(urdf, pin.GeometryType.VISUAL, dirs)
         except (ValueError, RuntimeError) as exc:
             raise ModelError(f"{urdf}: Pinocchio could not build the scene: {exc}") from exc
         scene.urdfs.append(urdf)
+        scene.meshes += [m for m in meshes if m not in scene.meshes]
     return scene
 
 

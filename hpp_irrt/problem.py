@@ -198,6 +198,10 @@ def shipped_problems() -> list[str]:
 def find_problem_file(name_or_path: str | Path) -> Path:
     """The file of a shipped problem name, or the given path."""
     path = Path(name_or_path).expanduser()
+    if path.is_dir():
+        inside = sorted(p.name for p in path.glob("*.toml"))
+        listing = f"problem files in it: {', '.join(inside)}" if inside else "no .toml file in it"
+        raise ProblemError(f"{path} is a directory, not a problem file ({listing})")
     if path.suffix == ".toml" or path.exists():
         if not path.is_file():
             raise ProblemError(f"{path}: no such problem file")
@@ -342,7 +346,7 @@ def load_problem(
                 [configuration(w, f"[{key}] waypoint {i}") for i, w in enumerate(waypoints)]
             )
     try:
-        return Problem(
+        problem = Problem(
             robot,
             scene,
             _require(bounds, "lower", "bounds", source),
@@ -360,3 +364,15 @@ def load_problem(
         if str(source) in str(exc):
             raise
         raise type(exc)(f"{source}: {exc}") from exc
+    if "generator" in scene_table:
+        from .scene_generators import passage_warning
+
+        warning = passage_warning(
+            scene_table["generator"],
+            scene_parameters,
+            robot.min_width(),
+            problem.security_margin,
+        )
+        if warning:
+            log.warning("%s: %s", problem.name, warning)
+    return problem

@@ -31,7 +31,15 @@ import numbers
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
 
-__all__ = ["GENERATORS", "UrdfBuilder", "generate", "wall_with_hole"]
+__all__ = [
+    "GENERATORS",
+    "PASSAGES",
+    "UrdfBuilder",
+    "generate",
+    "parameter_value",
+    "passage_warning",
+    "wall_with_hole",
+]
 
 Vector3 = Sequence[float]
 
@@ -236,6 +244,16 @@ class UrdfBuilder:
         return header + ET.tostring(self._robot, encoding="unicode") + "\n"
 
 
+def parameter_value(text: str) -> float | int | str:
+    """A parameter value written as text (``"0.3"``, ``"2"``): a number when it reads as one."""
+    for cast in (int, float):
+        try:
+            return cast(text)
+        except ValueError:
+            continue
+    return text
+
+
 def _real(name: str, value: object) -> float:
     """``value`` as a finite float, or a ValueError / TypeError naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
@@ -297,6 +315,35 @@ GENERATORS: dict[str, Callable[..., str]] = {
     "wall_with_hole": wall_with_hole,
 }
 """The registry: generator name -> function of keyword parameters returning URDF XML."""
+
+
+PASSAGES: dict[str, str] = {
+    "wall_with_hole": "hole_size",
+}
+"""Generator name -> its parameter that is the width (m) of the scene's narrowest passage."""
+
+
+def passage_warning(
+    name: str, params: dict[str, float], robot_width: float | None, margin: float = 0.0
+) -> str | None:
+    """A message if the narrowest passage of generator ``name`` is narrower than the robot.
+
+    ``robot_width`` is the robot's smallest width (m; ``None``: unknown, no message) and
+    ``margin`` the security margin kept around it on both sides.
+    """
+    parameter = PASSAGES.get(name)
+    if parameter is None or robot_width is None or name not in GENERATORS:
+        return None
+    default = inspect.signature(GENERATORS[name]).parameters[parameter].default
+    width = float(params.get(parameter, default))
+    needed = robot_width + 2.0 * margin
+    if width >= needed:
+        return None
+    margin_text = f" plus twice the {margin * 1000:.1f} mm security margin" if margin else ""
+    return (
+        f"the passage of the {name} scene ({parameter} = {width:g} m) is narrower than the "
+        f"robot ({robot_width:g} m at its narrowest{margin_text}): no path goes through it"
+    )
 
 
 def generate(name: str, **params: float) -> str:

@@ -5,7 +5,7 @@ worker process (:mod:`hpp_irrt.bench.worker` for ours and OMPL, the HPP interpre
 :mod:`~hpp_irrt.bench.peers.hpp_worker` for HPP), waits at most ``time_limit × (1 +
 grace_factor) + grace_seconds``, kills the whole process group if it is still there (a hung
 or runaway worker, an IRRT session with its device process), and turns what it got into a
-:class:`~hpp_irrt.bench.results.RunResult`: figures, path lengths in hpp-irrt's metric, and the
+:class:`~hpp_irrt.records.RunResult`: figures, path lengths in hpp-irrt's metric, and the
 re-check verdict of the final path (:mod:`.recheck`). It never raises for a bad run: a
 crash, a hang or an exception is a row with its reason.
 """
@@ -27,9 +27,9 @@ from typing import Any
 
 import numpy as np
 
+from ..records import RunResult
 from .peers import hpp_peer
 from .recheck import Verdict, recheck
-from .results import RunResult
 from .spec import RunSpec
 
 log = logging.getLogger(__name__)
@@ -183,7 +183,16 @@ def execute_run(spec_data: dict[str, Any], options_data: dict[str, Any] | None =
     extra["load_at_start"] = round(load, 2)
     if stderr.strip() and status != "solved":
         extra["stderr_tail"] = stderr.strip()[-500:]
-    result = RunResult(
+    figures = {
+        **data,
+        "solved": solved,
+        "path_length_before_shortcut": (
+            _length(spec, data.get("waypoints_before")) if solved else None
+        ),
+        "path_length": _length(spec, waypoints) if solved else None,
+    }
+    result = RunResult.from_figures(
+        figures,
         key=spec.key,
         problem=spec.problem.name,
         config=spec.problem.id,
@@ -196,16 +205,7 @@ def execute_run(spec_data: dict[str, Any], options_data: dict[str, Any] | None =
         time_limit=spec.time_limit,
         iteration_limit=spec.iteration_limit,
         status=status,
-        solved=solved,
-        time=t,
-        iterations=data.get("iterations"),
-        nodes=data.get("nodes"),
-        collision_checks=checks,
-        collision_seconds=data.get("collision_seconds"),
         checks_per_second=(checks / t) if checks and t else None,
-        path_length_before_shortcut=_length(spec, data.get("waypoints_before")) if solved else None,
-        path_length=_length(spec, waypoints) if solved else None,
-        shortcut_time=data.get("shortcut_time"),
         failure=failure,
         recheck=verdict.verdict,
         recheck_samples=verdict.samples,

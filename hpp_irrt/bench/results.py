@@ -1,4 +1,5 @@
-"""The results of a campaign: one :class:`RunResult` per run, stored one file per run.
+"""The results of a campaign: one :class:`~hpp_irrt.records.RunResult` row per run (the row
+of :mod:`hpp_irrt.records`, whose figures are a run record's), stored one file per run.
 
 A campaign folder ``DIR`` holds::
 
@@ -17,9 +18,10 @@ from __future__ import annotations
 import json
 import logging
 import os
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, fields
 from pathlib import Path
-from typing import Any
+
+from ..records import RunResult
 
 log = logging.getLogger(__name__)
 
@@ -27,55 +29,6 @@ log = logging.getLogger(__name__)
 #: iteration limit); ``failed``: the run raised or the worker crashed; ``killed``: the
 #: worker outlived the outside time limit and was killed; ``skipped``: not run.
 STATUSES = ("solved", "unsolved", "failed", "killed")
-
-
-@dataclass
-class RunResult:
-    """One row of the table (see :data:`COLUMNS`); paths are kept out of the table."""
-
-    key: str
-    problem: str
-    config: str  # problem configuration id, e.g. ``hole:hole_size=0.3``
-    parameters: str  # JSON of the scene-generator parameters
-    planner: str  # ``irrt``, ``rrt``, ``ompl:RRT``, ``hpp:BiRRTPlanner``...
-    library: str  # ``ours``, ``ompl``, ``hpp``
-    user: str  # simulated-user level of ``irrt`` runs, else ""
-    label: str  # planner and user, e.g. ``irrt:novice``
-    seed: int
-    time_limit: float
-    iteration_limit: int | None
-    status: str
-    solved: bool
-    time: float | None  # planner's own time (s) to the solution or to giving up
-    iterations: int | None
-    nodes: int | None
-    collision_checks: int | None
-    collision_seconds: float | None
-    checks_per_second: float | None
-    path_length_before_shortcut: float | None  # hpp-irrt's metric
-    path_length: float | None  # after the planner library's own shortcut/simplifier
-    shortcut_time: float | None
-    failure: str  # reason when not solved ("" when solved)
-    recheck: str  # verdict of :mod:`.recheck` on the final path
-    recheck_samples: int
-    recheck_depth: float  # deepest penetration (m) found by the re-check
-    wall_time: float  # whole worker process, outside view (s)
-    host: str
-    extra: str = "{}"  # JSON: device statistics of IRRT runs, peer specifics
-    commit: str = ""  # hpp-irrt commit of the campaign session that ran it ("" : not recorded)
-    path: list[list[float]] = field(default_factory=list, repr=False)
-    path_before_shortcut: list[list[float]] = field(default_factory=list, repr=False)
-
-    def to_row(self) -> dict[str, Any]:
-        row = asdict(self)
-        row.pop("path")
-        row.pop("path_before_shortcut")
-        return row
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> RunResult:
-        names = {f.name for f in fields(cls)}
-        return cls(**{k: v for k, v in data.items() if k in names})
 
 
 #: Columns of the table, in order.

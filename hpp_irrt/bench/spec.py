@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from ..errors import HppIrrtError
+from ..scene_generators import parameter_value
 
 #: Planners of hpp-irrt that a campaign can run (``irrt`` needs a simulated user level).
 OUR_PLANNERS = ("irrt", "rrt", "rrtconnect")
@@ -44,15 +45,6 @@ PEERS = {
 
 class BenchError(HppIrrtError):
     """A campaign is misconfigured (unknown name, bad range, output of another campaign)."""
-
-
-def _number(text: str) -> float | int | str:
-    for cast in (int, float):
-        try:
-            return cast(text)
-        except ValueError:
-            continue
-    return text
 
 
 def _format_value(value: Any) -> str:
@@ -76,7 +68,7 @@ class ProblemConfig:
             key, sep, value = item.partition("=")
             if not sep or not key:
                 raise BenchError(f"problem {text!r}: expected NAME:KEY=VALUE, got {item!r}")
-            parameters.append((key, _number(value)))
+            parameters.append((key, parameter_value(value)))
         return cls(name, tuple(sorted(parameters)))
 
     def with_parameter(self, key: str, value: Any) -> ProblemConfig:
@@ -187,6 +179,8 @@ def parse_seeds(text: str) -> list[int]:
         raise BenchError(f"--seeds expects A:B or a comma list of integers, got {text!r}") from None
     if not seeds:
         raise BenchError(f"--seeds {text!r} selects no seed")
+    if min(seeds) < 0:
+        raise BenchError(f"--seeds {text!r}: seeds must be integers >= 0")
     return seeds
 
 

@@ -20,7 +20,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from ..cli import _out
+from .common import EXIT_OK, add_quiet_argument, check_output_file, check_output_folder, out
 
 log = logging.getLogger(__name__)
 
@@ -30,20 +30,21 @@ DEFAULT_PLANNERS = (
 
 
 def _sweeps(items: list[str]) -> dict[str, list]:
-    from .spec import BenchError, _number
+    from ..bench.spec import BenchError
+    from ..scene_generators import parameter_value
 
     sweeps: dict[str, list] = {}
     for item in items:
         key, sep, values = item.partition("=")
         if not sep or not key or not values:
             raise BenchError(f"--sweep expects NAME=V1,V2,..., got {item!r}")
-        sweeps[key] = [_number(v) for v in values.split(",") if v.strip()]
+        sweeps[key] = [parameter_value(v) for v in values.split(",") if v.strip()]
     return sweeps
 
 
 def build_config(args: argparse.Namespace):
-    from .registry import expand_problems
-    from .spec import (
+    from ..bench.registry import expand_problems
+    from ..bench.spec import (
         CampaignConfig,
         PlannerId,
         ProblemConfig,
@@ -66,54 +67,57 @@ def build_config(args: argparse.Namespace):
     )
 
 
-def _cmd_bench(args: argparse.Namespace) -> int:
-    from .campaign import Campaign, CampaignOptions
-    from .execute import ExecutionOptions
-    from .spec import BenchError
+def run(args: argparse.Namespace) -> int:
+    from ..bench.campaign import Campaign, CampaignOptions
+    from ..bench.execute import ExecutionOptions
+    from ..bench.spec import BenchError
 
+    out_folder = check_output_folder("--out", args.out)
+    if args.report:
+        check_output_file("--report", args.report)
     config = build_config(args)
     report: Path | str | None = (
         "" if args.no_report else (Path(args.report) if args.report else None)
     )
     options = CampaignOptions(
-        out=Path(args.out),
+        out=out_folder,
         executor=args.executor,
         scheduler=args.scheduler,
         workers=args.workers,
         execution=ExecutionOptions(hpp_python=args.hpp_python, grace_seconds=args.grace),
         report=report,
-        progress=not args.no_progress,
+        progress=not (args.no_progress or args.quiet),
         command="hpp-irrt bench " + " ".join(shlex.quote(a) for a in sys.argv[2:])
         if sys.argv[1:2] == ["bench"]
         else "hpp-irrt " + " ".join(shlex.quote(a) for a in sys.argv[1:]),
     )
     campaign = Campaign(config, options)
     if args.report_only:
-        from .registry import check_config
+        from ..bench.registry import check_config
 
         availability = check_config(config, args.hpp_python)
         campaign.check_folder()
         results = campaign.results()
         if not results:
             raise BenchError(f"{args.out} holds no finished run of this campaign")
-        from .results import write_table
+        from ..bench.results import write_table
 
         write_table(results, campaign.out)
         path = campaign.finalize(results, availability)
-        _out(f"{len(results)} runs reported" + (f"; wrote {path}" if path else ""))
-        return 0
+        out(f"{len(results)} runs reported" + (f"; wrote {path}" if path else ""))
+        return EXIT_OK
     summary = campaign.run(finalize=not args.no_report)
-    _out(
+    out(
         f"{summary.total} runs: {summary.already_done} done before, {summary.executed} run now "
         f"({summary.seconds:.0f} s)"
     )
     for planner, reason in summary.skipped.items():
-        _out(f"skipped {planner}: {reason}")
+        out(f"skipped {planner}: {reason}")
     if summary.table:
-        _out(f"table: {summary.table}")
+        out(f"table: {summary.table}")
     if summary.report:
-        _out(f"report: {summary.report}")
-    return 0
+        out(f"report: {summary.report}")
+    return EXIT_OK
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -121,7 +125,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         "bench",
         help="benchmark campaign: our planners, OMPL and HPP on the same problems",
         description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--problems", required=True, help="NAME or NAME:KEY=VALUE, comma separated")
     p.add_argument(
@@ -131,14 +134,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="NAME=V1,V2",
         help="scene-generator parameter values (each problem that takes it)",
     )
-    p.add_argument("--planners", default=DEFAULT_PLANNERS, help=f"default {DEFAULT_PLANNERS}")
+    p.add_argument("--planners", default=DEFAULT_PLANNERS, help="comma separated")
     p.add_argument("--users", default="novice,medium,expert", help="simulated users of irrt")
     p.add_argument("--seeds", default="0:20", help="A:B (A..B-1) or a comma list")
-    p.add_argument(
-        "--time-limit", default="20", help="seconds: S, or S,NAME=S2 per problem (default 20)"
-    )
+    p.add_argument("--time-limit", default="20", help="seconds: S, or S,NAME=S2 per problem")
     p.add_argument("--iteration-limit", type=int, help="also stop each run after N iterations")
-    p.add_argument("--threads", type=int, default=1, help="threads per run (default 1)")
+    p.add_argument("--threads", type=int, default=1, help="threads per run")
     p.add_argument("--out", required=True, help="campaign folder (results, logs, exports)")
     p.add_argument("--report", help="report file (default OUT/README.md)")
     p.add_argument("--no-report", action="store_true", help="table only: no exports/plots/report")
@@ -147,8 +148,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786")
     p.add_argument("--workers", type=int, help="concurrent runs (default: number of cores)")
     p.add_argument("--hpp-python", help="interpreter of the HPP venv ($HPP_IRRT_HPP_PYTHON)")
-    p.add_argument(
-        "--grace", type=float, default=60.0, help="outside time limit slack, s (default 60)"
-    )
-    p.add_argument("--no-progress", action="store_true")
-    p.set_defaults(func=_cmd_bench)
+    p.add_argument("--grace", type=float, default=60.0, help="outside time limit slack, s")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (as --quiet)")
+    add_quiet_argument(p)
+    p.set_defaults(func=run)

@@ -1,0 +1,204 @@
+"""One record of a run or a session: self-describing, and a replay refuses a problem that
+differs from the recorded one in anything that decides the tree, naming the field."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from hpp_irrt import IterationLimit, load_problem, make_device, replay
+from hpp_irrt.records import (
+    FORMAT,
+    Record,
+    RecordError,
+    SessionRecord,
+    fingerprint_differences,
+    local_path_description,
+    problem_fingerprint,
+    run_record,
+)
+from hpp_irrt.resources import scenes_dir
+from hpp_irrt.run import plan
+from hpp_irrt.session import InteractiveSession
+from tests.conftest import hole_problem
+
+TETRA_STL = """solid tetra
+facet normal 0 0 -1
+ outer loop
+  vertex 0 0 0
+  vertex {s} 0 0
+  vertex 0 {s} 0
+ endloop
+endfacet
+facet normal 0 -1 0
+ outer loop
+  vertex 0 0 0
+  vertex 0 0 {s}
+  vertex {s} 0 0
+ endloop
+endfacet
+facet normal -1 0 0
+ outer loop
+  vertex 0 0 0
+  vertex 0 {s} 0
+  vertex 0 0 {s}
+ endloop
+endfacet
+facet normal 1 1 1
+ outer loop
+  vertex {s} 0 0
+  vertex 0 0 {s}
+  vertex 0 {s} 0
+ endloop
+endfacet
+endsolid tetra
+"""
+
+ROBOT = """<robot name="tetra"><link name="body">
+  <collision><geometry><mesh filename="tetra.stl"/></geometry></collision>
+  <visual><geometry><box size="0.1 0.1 0.1"/></geometry></visual>
+</link></robot>
+"""
+
+PROBLEM = """name = "tetra"
+[robot]
+urdf = "tetra.urdf"
+root_joint = "freeflyer"
+[scene]
+urdfs = ["{scene}"]
+[bounds]
+lower = [-1.0, -1.0, -1.0]
+upper = [1.0, 1.0, 1.0]
+[start]
+xyz = [-0.6, -0.6, -0.6]
+[goal]
+xyz = [0.6, 0.6, 0.6]
+"""
+
+
+def record_session(problem, iterations: int = 64) -> SessionRecord:
+    still = make_device("replay", problem, t=[0.0, 600.0], q=[problem.q_start] * 2)
+    session = InteractiveSession(problem, still, seed=0)
+    return session.run(termination=IterationLimit(iterations)).record
+
+
+@pytest.fixture
+def user_problem(tmp_path):
+    """A problem file of the user's: a robot URDF with a mesh, a scene, bounds."""
+    (tmp_path / "tetra.stl").write_text(TETRA_STL.format(s=0.2))
+    (tmp_path / "tetra.urdf").write_text(ROBOT)
+    scene = scenes_dir() / "easy" / "easy.urdf"
+    file = tmp_path / "tetra.toml"
+    file.write_text(PROBLEM.format(scene=scene.as_posix()))
+    return file
+
+
+def test_overrides_are_recorded_and_reloaded_for_replay(tmp_path):
+    problem = load_problem("easy", security_margin=0.002, rotation_weight=0.3)
+    record = record_session(problem)
+    file = record.save(tmp_path / "session.json")
+    loaded = SessionRecord.load(file)
+    _, _, same = replay(loaded)  # reloads the problem with the recorded overrides
+    assert same
+    with pytest.raises(RecordError) as error:
+        replay(loaded, load_problem("easy"))
+    message = str(error.value)
+    assert "recorded on problem 'easy', not this one" in message
+    assert "security_margin: recorded 0.002" in message
+    assert "rotation_weight: recorded 0.3" in message
+
+
+def test_a_problem_built_in_code_is_not_replayed_against_the_shipped_one(tmp_path):
+    record = record_session(hole_problem(tmp_path, hole_size=0.3))
+    with pytest.raises(RecordError) as error:
+        replay(record)  # loads the shipped "hole": another scene file, another hole
+    message = str(error.value)
+    assert "scene file" in message and "built in code: pass it to replay()" in message
+    _, _, same = replay(record, hole_problem(tmp_path, hole_size=0.3))
+    assert same
+
+
+def test_content_of_every_urdf_and_mesh_is_fingerprinted(user_problem, tmp_path):
+    record = record_session(load_problem(user_problem))
+    file = record.save(tmp_path / "session.json")
+    assert replay(SessionRecord.load(file))[2]
+    names = [name for _, name, _ in record.problem["files"]]
+    assert names == ["tetra.urdf", "tetra.stl", "easy.urdf"]
+    original = user_problem.read_text()
+    edits = [
+        (user_problem.parent / "tetra.stl", TETRA_STL.format(s=0.19), "robot file tetra.stl"),
+        (user_problem.parent / "tetra.urdf", ROBOT.replace("0.1 0.1", "0.1 0.12"), "tetra.urdf"),
+        (user_problem, original.replace("upper = [1.0, 1.0", "upper = [1.0, 0.9"), "upper:"),
+    ]
+    for path, text, named in edits:
+        kept = path.read_text()
+        path.write_text(text)
+        with pytest.raises(RecordError, match=f"not this one.*{named}"):
+            replay(SessionRecord.load(file))
+        path.write_text(kept)
+    assert replay(SessionRecord.load(file))[2]
+
+
+def test_the_problem_file_gone_is_said(user_problem, tmp_path):
+    file = record_session(load_problem(user_problem)).save(tmp_path / "session.json")
+    user_problem.unlink()
+    with pytest.raises(RecordError, match="problem file .*tetra.toml no longer exists"):
+        replay(SessionRecord.load(file))
+
+
+def test_fingerprint_differences_name_each_field():
+    easy = problem_fingerprint(load_problem("easy"))
+    other = problem_fingerprint(load_problem("easy", resolution=0.005, extend_step=0.1))
+    assert fingerprint_differences(easy, easy) == []
+    assert fingerprint_differences(easy, other) == [
+        "extend_step: recorded 0.2, given 0.1",
+        "resolution: recorded 0.01, given 0.005",
+        f"security_margin: recorded {easy['security_margin']!r}, "
+        f"given {other['security_margin']!r}",
+    ]
+
+
+@pytest.mark.parametrize(
+    ("root_joint", "space"),
+    [("freeflyer", "R3 x SO(3)"), ("planar", "R2 x SO(2)"), ("translation2d", "R2")],
+)
+def test_records_say_how_waypoints_are_joined(root_joint, space):
+    description = local_path_description(root_joint)
+    assert description["space"] == space and "pinocchio.interpolate" in description["not"]
+
+
+def test_run_record_round_trip_and_kind(tmp_path):
+    problem = load_problem("easy")
+    record, _, _ = plan(problem, "rrtconnect", 0, 10.0)
+    file = record.write(tmp_path / "run.json")
+    data = json.loads(file.read_text())
+    assert data["format"] == FORMAT and data["kind"] == "run" and data["version"] == 2
+    again = Record.read(file)
+    assert again == record and type(again) is Record
+    with pytest.raises(RecordError, match="is a run record"):
+        SessionRecord.load(file)
+    assert run_record(problem, *_planned(problem)).problem == record.problem
+
+
+def _planned(problem):
+    from hpp_irrt import RRTConnect
+
+    planner = RRTConnect(problem, seed=0)
+    return planner, planner.solve(time_limit=10.0)
+
+
+def test_bad_files_are_named(tmp_path):
+    for content, match in [
+        ("{not json", "truncated or corrupt record"),
+        ("[1, 2]", "a JSON object is expected"),
+        ('{"path": [[0, 0]]}', "not an hpp-irrt record"),
+        (json.dumps({"format": FORMAT, "version": 2, "kind": "run"}), "truncated record: missing"),
+        (json.dumps({"format": FORMAT, "version": 3}), "format version 3, this hpp-irrt reads 2"),
+    ]:
+        file = tmp_path / "bad.json"
+        file.write_text(content)
+        with pytest.raises(RecordError, match=match):
+            Record.read(file)
+    with pytest.raises(RecordError, match="is a directory, not a record"):
+        Record.read(tmp_path)
