@@ -157,7 +157,7 @@ def check_mesh(path: Path, where: str) -> None:
     if not path.is_file():
         raise ModelError(f"{where}: mesh {path} is not a file")
     try:
-        bvh = coal.MeshLoader().load(str(path), np.ones(3))
+        coal.MeshLoader().load(str(path), np.ones(3))
     except (ValueError, RuntimeError) as exc:
         reason = _assimp_reason(str(exc))
         if "no suitable reader" in reason.lower():
@@ -170,8 +170,6 @@ def check_mesh(path: Path, where: str) -> None:
             f"{where}: mesh {path} is not a readable {path.suffix.lstrip('.').upper()} "
             f"file: {reason}"
         ) from None
-    if bvh.num_tris == 0:
-        raise ModelError(f"{where}: mesh {path} has no triangles")
 
 
 _PRIMITIVES = {"box": {"size": 3}, "cylinder": {"radius": 1, "length": 1}, "sphere": {"radius": 1}}

@@ -117,3 +117,56 @@ def test_horizontal_radius_of_the_character_box():
     robot = load_robot(robots_dir() / "character" / "character_box.urdf", "planar")
     assert robot.radius(horizontal=True) == pytest.approx((0.25**2 + 0.15**2) ** 0.5, abs=0.01)
     assert robot.radius() > 1.7  # the 3-D radius reaches the top of the 1.75 m box
+
+
+def _robot_with_mesh(tmp_path, mesh: str, content: str):
+    (tmp_path / mesh).write_text(content)
+    urdf = tmp_path / "meshy.urdf"
+    urdf.write_text(
+        f'<robot name="m"><link name="body"><collision><geometry><mesh filename="{mesh}"/>'
+        "</geometry></collision></link></robot>"
+    )
+    return urdf
+
+
+@pytest.mark.parametrize(
+    ("mesh", "content", "match"),
+    [
+        (
+            "part.xyz",
+            "1 2 3\n",
+            r"part\.xyz: unsupported mesh format '\.xyz'; supported formats: STL",
+        ),
+        ("part", "1 2 3\n", r"unsupported mesh format '\(no extension\)'"),
+        ("empty.stl", "", r"empty\.stl is not a readable STL file: "),
+        ("flat.stl", "solid f\nendsolid f\n", r"flat\.stl is not a readable STL file: Mesh with"),
+    ],
+)
+def test_unreadable_mesh_is_named_with_the_supported_formats(tmp_path, mesh, content, match):
+    urdf = _robot_with_mesh(tmp_path, mesh, content)
+    with pytest.raises(
+        ModelError, match=r"meshy\.urdf: link 'body' \(collision\): mesh .*" + match
+    ):
+        load_robot(urdf, "freeflyer")
+    with pytest.raises(ModelError) as error:
+        load_scene([urdf])
+    assert "mesh directory may be wrong" not in str(error.value)
+    assert "From file" not in str(error.value)  # no C++ dump
+
+
+def test_robot_and_scene_know_their_files():
+    silencer = load_robot(robots_dir() / "silencer" / "silencer.urdf", "freeflyer")
+    assert [p.name for p in silencer.files] == ["silencer.urdf", "silencer.stl"]
+    assert all(p.is_absolute() and p.is_file() for p in silencer.files)
+    scene = load_scene([robots_dir() / "silencer" / "silencer.urdf"])
+    assert [p.name for p in scene.files] == ["silencer.urdf", "silencer.stl"]
+
+
+def test_smallest_width_of_the_robots():
+    assert load_robot(CUBE, "freeflyer").min_width() == pytest.approx(0.2)
+    box = load_robot(robots_dir() / "character" / "character_box.urdf", "planar")
+    assert box.min_width() == pytest.approx(0.3)
+    cylinder = load_robot(robots_dir() / "character" / "character_cylinder.urdf", "planar")
+    assert cylinder.min_width() == pytest.approx(2 * 0.28, rel=0.01)
+    silencer = load_robot(robots_dir() / "silencer" / "silencer.urdf", "freeflyer")
+    assert 0.1 < silencer.min_width() < silencer.radius()

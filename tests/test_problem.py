@@ -1,3 +1,5 @@
+import logging
+
 import numpy as np
 import pytest
 
@@ -142,3 +144,21 @@ def test_scene_parameters_without_generator(tmp_path):
     text = BASE.replace('generator = "wall_with_hole"', "urdfs = []")
     with pytest.raises(ProblemError, match="takes no parameters"):
         load_problem(write(tmp_path, text), {"hole_size": 0.3})
+
+
+def test_a_directory_is_not_a_problem_file(tmp_path):
+    (tmp_path / "a.toml").write_text(BASE)
+    with pytest.raises(ProblemError, match=r"is a directory, not a problem file \(problem files "
+                       r"in it: a\.toml\)"):  # fmt: skip
+        load_problem(tmp_path)
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ProblemError, match=r"is a directory.*no \.toml file in it"):
+        load_problem(tmp_path / "empty")
+
+
+@pytest.mark.parametrize(("hole_size", "said"), [(0.15, True), (0.21, True), (0.25, False)])
+def test_a_passage_narrower_than_the_robot_is_said(caplog, hole_size, said):
+    caplog.set_level(logging.WARNING, logger="hpp_irrt.problem")
+    load_problem("hole", {"hole_size": hole_size})
+    message = f"hole_size = {hole_size:g} m) is narrower than the robot (0.2 m at its narrowest"
+    assert (message in caplog.text) is said

@@ -288,15 +288,22 @@ class Progress:
             total=self.time_limit,
             file=sys.stderr,
             leave=False,
-            bar_format="{desc} {bar} {n:.1f}/{total:.0f} s  {postfix}",
-            desc="planning",
+            bar_format="planning {bar} {n:.1f}/{total:.0f} s  {desc}",
         ) as bar:
+            finished = None
             while not self._done.wait(self.period):
                 planner = self.planner()
                 stats = None if planner is None else planner.stats
-                bar.n = min(time.perf_counter() - start, self.time_limit)
-                if stats is not None:
-                    bar.set_postfix_str(
-                        f"iterations {stats.iterations}  nodes {stats.nodes}", refresh=False
-                    )
+                now = time.perf_counter() - start
+                if stats is None:
+                    bar.n = min(now, self.time_limit)
+                    bar.refresh()
+                    continue
+                text = f"iterations {stats.iterations}  nodes {stats.nodes}"
+                if stats.termination:  # the planner is done: the path is being shortened
+                    finished = now if finished is None else finished
+                    text += f"  ({stats.termination}; shortening the path {now - finished:.1f} s)"
+                else:
+                    bar.n = min(now, self.time_limit)
+                bar.set_description_str(text, refresh=False)
                 bar.refresh()
