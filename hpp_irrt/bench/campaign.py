@@ -90,6 +90,8 @@ class Campaign:
     # -- folder ----------------------------------------------------------------------------
     def check_folder(self) -> None:
         """Create the folder or check that it belongs to this campaign."""
+        if self.out.exists() and not self.out.is_dir():
+            raise BenchError(f"{self.out} is a file, not a campaign folder: choose another out")
         file = self.out / CONFIG_FILE
         if file.exists():
             try:

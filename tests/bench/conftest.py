@@ -8,7 +8,9 @@ from pathlib import Path
 import pytest
 
 from hpp_irrt.bench import CampaignConfig, CampaignOptions, PlannerId, ProblemConfig
+from hpp_irrt.bench.recheck import COLLISION_FREE, FINER
 from hpp_irrt.bench.results import RunResult
+from hpp_irrt.problem import load_problem
 
 
 def small_config(planners=("rrt",), seeds=(0, 1), **kwargs) -> CampaignConfig:
@@ -75,3 +77,19 @@ def make_result(
         wall_time=2.0,
         host="test",
     )
+
+
+def assert_solved_on_the_problem(row: dict, name: str = "easy") -> None:
+    """A peer's row is a path of problem ``name``: from its start to its goal, re-checked
+    collision free by hpp-irrt's checker, sample by sample along its whole length."""
+    import numpy as np
+
+    problem = load_problem(name)
+    assert row["status"] == "solved", row["failure"]
+    path = np.asarray(row["path"], dtype=float)
+    assert path.shape[1] == problem.space.nq
+    assert problem.space.distance(path[0], problem.q_start) < 1e-6
+    assert problem.space.distance(path[-1], problem.q_goal) < 1e-6
+    assert row["recheck"] == COLLISION_FREE and row["recheck_depth"] == 0.0
+    step = problem.resolution / FINER
+    assert row["recheck_samples"] >= row["path_length"] / step  # the whole path was sampled

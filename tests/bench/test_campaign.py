@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import os
 import re
 
 import pytest
@@ -62,6 +63,14 @@ def test_folder_of_another_campaign_is_refused(tmp_path):
     assert str(tmp_path) in message
 
 
+def test_output_folder_that_is_a_file_is_refused(tmp_path):
+    file = tmp_path / "results"
+    file.write_text("a file")
+    with pytest.raises(BenchError, match="is a file, not a campaign folder"):
+        Campaign(small_config(seeds=(0,)), local_options(file)).run()
+    assert file.read_text() == "a file"
+
+
 def test_missing_peers_are_skipped_and_the_rest_runs(tmp_path, no_peers):
     config = small_config(planners=("rrt", "ompl:RRT", "hpp:BiRRTPlanner"), seeds=(0,))
     summary = Campaign(config, local_options(tmp_path)).run()
@@ -79,13 +88,21 @@ def test_dask_local_cluster_gives_the_same_results_as_local(tmp_path, monkeypatc
     config = small_config(planners=("rrt", "rrtconnect"), seeds=(3,))
     local = Campaign(config, local_options(tmp_path / "local"))
     local.run()
-    # a LocalCluster with two single-threaded workers (threads of this process, to start
-    # fast: each run is a subprocess anyway, as with worker processes)
+    # the README's executor: a LocalCluster of single-threaded worker *processes*
     options = local_options(tmp_path / "dask")
     options.executor = "dask"
-    options.dask_processes = False
+    assert options.dask_processes
+    worker_pids: list[int] = []
+    map_unordered = DaskExecutor.map_unordered
+
+    def spy(self, task, items, execution):
+        worker_pids.extend(self.client.run(os.getpid).values())
+        yield from map_unordered(self, task, items, execution)
+
+    monkeypatch.setattr(DaskExecutor, "map_unordered", spy)
     dask = Campaign(config, options)
     dask.run()
+    assert len(worker_pids) == 2 and os.getpid() not in worker_pids  # ran in Dask's workers
     a = {r.key: r for r in local.results()}
     b = {r.key: r for r in dask.results()}
     assert set(a) == set(b) and len(a) == 2
@@ -93,7 +110,6 @@ def test_dask_local_cluster_gives_the_same_results_as_local(tmp_path, monkeypatc
         for name in DETERMINISTIC:
             assert getattr(a[key], name) == getattr(b[key], name), (key, name)
         assert a[key].path == b[key].path
-    assert DaskExecutor  # the executor class the "dask" option builds
 
 
 def test_report_and_exports_are_written(tmp_path):

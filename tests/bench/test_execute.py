@@ -10,6 +10,8 @@ from hpp_irrt.bench import execute
 from hpp_irrt.bench.execute import ExecutionOptions, execute_run
 from hpp_irrt.bench.spec import PlannerId, ProblemConfig, RunSpec
 
+from .conftest import assert_solved_on_the_problem
+
 SPEC = RunSpec(ProblemConfig("easy"), PlannerId("ours", "rrt"), seed=0, time_limit=0.5)
 
 
@@ -59,7 +61,6 @@ def test_ompl_run_on_the_same_problem():
     pytest.importorskip("ompl.geometric")
     spec = RunSpec(ProblemConfig("easy"), PlannerId("ompl", "RRTConnect"), 0, 10.0)
     row = execute_run(spec.to_dict(), {})
-    assert row["status"] == "solved", row["failure"]
+    assert_solved_on_the_problem(row)
     assert row["collision_checks"] > 0 and row["nodes"] > 0
-    assert row["recheck"] in ("collision free", "collides")
     assert row["path_length"] <= row["path_length_before_shortcut"] + 1e-9

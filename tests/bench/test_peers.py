@@ -15,6 +15,8 @@ from hpp_irrt.bench.peers import hpp_peer
 from hpp_irrt.bench.spec import PlannerId, ProblemConfig, RunSpec
 from hpp_irrt.problem import load_problem
 
+from .conftest import assert_solved_on_the_problem
+
 
 @pytest.fixture(scope="module")
 def ompl_problem():
@@ -76,6 +78,5 @@ def test_hpp_missing_is_reported_with_what_to_install(monkeypatch):
 def test_hpp_run_on_the_same_problem():
     spec = RunSpec(ProblemConfig("easy"), PlannerId("hpp", "DiffusingPlanner"), 0, 10.0)
     row = execute_run(spec.to_dict(), {})
-    assert row["status"] == "solved", row["failure"]
-    assert row["recheck"] in ("collision free", "collides") and row["recheck_samples"] > 10
+    assert_solved_on_the_problem(row)
     assert math.isfinite(row["path_length"])
