@@ -260,9 +260,10 @@ class RobotModel:
 
     def min_width(self) -> float | None:
         """Smallest width (m) of the robot's collision geometry: the least distance between
-        two parallel planes enclosing it, over the facet normals of its convex hull (exact
-        for boxes and meshes; spheres and cylinders are sampled). ``None`` for shapes
-        without points to take (capsules, cones, half-spaces...).
+        two parallel planes enclosing it, taken over the facet normals of its convex hull —
+        exact for boxes and prisms, at most a few per cent above the true width otherwise
+        (which can lie along an edge-edge direction); spheres and cylinders are sampled.
+        ``None`` for shapes without points to take (capsules, cones, half-spaces...).
 
         Cheap, and enough to tell a user that a passage is narrower than the robot.
         """

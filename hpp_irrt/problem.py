@@ -198,6 +198,9 @@ def shipped_problems() -> list[str]:
 def find_problem_file(name_or_path: str | Path) -> Path:
     """The file of a shipped problem name, or the given path."""
     path = Path(name_or_path).expanduser()
+    shipped = problems_dir() / f"{name_or_path}.toml"
+    if path.is_dir() and shipped.is_file() and "/" not in str(name_or_path):
+        return shipped  # a shipped name, run from a folder that has a sub-folder of that name
     if path.is_dir():
         inside = sorted(p.name for p in path.glob("*.toml"))
         listing = f"problem files in it: {', '.join(inside)}" if inside else "no .toml file in it"
@@ -206,7 +209,6 @@ def find_problem_file(name_or_path: str | Path) -> Path:
         if not path.is_file():
             raise ProblemError(f"{path}: no such problem file")
         return path.resolve()
-    shipped = problems_dir() / f"{name_or_path}.toml"
     if shipped.is_file():
         return shipped
     raise ProblemError(

@@ -339,7 +339,7 @@ def passage_warning(
     needed = robot_width + 2.0 * margin
     if width >= needed:
         return None
-    margin_text = f" plus twice the {margin * 1000:.1f} mm security margin" if margin else ""
+    margin_text = f", plus twice the {margin * 1000:.1f} mm security margin" if margin else ""
     return (
         f"the passage of the {name} scene ({parameter} = {width:g} m) is narrower than the "
         f"robot ({robot_width:g} m at its narrowest{margin_text}): no path goes through it"

@@ -156,6 +156,14 @@ def test_a_directory_is_not_a_problem_file(tmp_path):
         load_problem(tmp_path / "empty")
 
 
+def test_a_shipped_name_is_found_beside_a_folder_of_that_name(tmp_path, monkeypatch):
+    (tmp_path / "easy").mkdir()
+    monkeypatch.chdir(tmp_path)
+    assert load_problem("easy").name == "easy"
+    with pytest.raises(ProblemError, match="is a directory"):
+        load_problem("./easy")
+
+
 @pytest.mark.parametrize(("hole_size", "said"), [(0.15, True), (0.21, True), (0.25, False)])
 def test_a_passage_narrower_than_the_robot_is_said(caplog, hole_size, said):
     caplog.set_level(logging.WARNING, logger="hpp_irrt.problem")

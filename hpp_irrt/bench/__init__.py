@@ -17,8 +17,10 @@ module              what
 :mod:`.plots`       matplotlib figures
 :mod:`.machine`     the machine and package versions
 :mod:`.report`      ``README.md`` of a campaign
-:mod:`.cli`         ``hpp-irrt bench``
 ==================  ===============================================================
+
+The command ``hpp-irrt bench`` is :mod:`hpp_irrt.cli.bench`; the rows of the table are
+:class:`hpp_irrt.records.RunResult`.
 
 The core package never imports this subpackage; the peers (``ompl``, HPP) are imported
 only by the processes that run them.
