@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
     from ..bench.execute import ExecutionOptions
     from ..bench.spec import BenchError
 
-    out_folder = check_output_folder("--out", args.out)
+    check_output_folder("--out", args.out)
     if args.report:
         check_output_file("--report", args.report)
     config = build_config(args)
@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
         "" if args.no_report else (Path(args.report) if args.report else None)
     )
     options = CampaignOptions(
-        out=out_folder,
+        out=Path(args.out),
         executor=args.executor,
         scheduler=args.scheduler,
         workers=args.workers,
