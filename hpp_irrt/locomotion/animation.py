@@ -81,14 +81,19 @@ class Animation:
         path: str | Path,
         scene_urdfs: tuple[str | Path, ...] | list[str | Path] = (),
         viewer: meshcat.Visualizer | None = None,
+        autoplay: bool = True,
     ) -> Path:
-        """Write a standalone HTML replay (meshcat, play/scrub controls) of this animation,
-        with the obstacles of ``scene_urdfs``; uses ``viewer`` if given, else a private
-        meshcat server that is shut down afterwards."""
+        """Write a standalone HTML replay (meshcat, play/scrub controls, legend) of this
+        animation, with the obstacles of ``scene_urdfs``; it starts playing on load unless
+        ``autoplay`` is False. Uses ``viewer`` if given, else a private meshcat server that
+        is shut down afterwards."""
+        # imported on use (meshcat is needed only here); the viewer imports no locomotion
         from ..viewer.character import CharacterViewer
+        from .human import HumanModel
 
-        with CharacterViewer(viewer) as cv:
+        human = self.human if self.human is not None else HumanModel()
+        with CharacterViewer(viewer, human=human) as cv:
             for urdf in scene_urdfs:
                 cv.show_scene(urdf)
             cv.load_animation(self)
-            return cv.save_html(path)
+            return cv.save_html(path, autoplay=autoplay)

@@ -1,18 +1,13 @@
 """meshcat viewers: the planning view (scene, robot, tree, paths, forces, replays) and,
-in :mod:`.character`, the whole-body walking animation of the human model."""
+in :mod:`.character`, the whole-body walking animation of the human model. Both write
+standalone HTML replays with a legend, a framing camera and autoplay (:mod:`.page`).
 
+The viewers import the stages below them (problem, tree, path); nothing here imports
+:mod:`hpp_irrt.locomotion` (which uses the character viewer to save its replays)."""
+
+from .character import CharacterViewer, CharacterViewerOptions
 from .planning_viewer import PlanningViewer
 from .server import close_server, shared_visualizer
-
-
-def __getattr__(name: str):
-    # the character viewer needs the locomotion stack (TOPPRA): loaded on first use
-    if name in ("CharacterViewer", "CharacterViewerOptions"):
-        from . import character
-
-        return getattr(character, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
 
 __all__ = [
     "CharacterViewer",

@@ -1,15 +1,21 @@
 """meshcat viewer of the whole-body walking animation of the ``human`` model.
 
-:class:`CharacterViewer` shows the character (Pinocchio's ``MeshcatVisualizer`` loads its
-meshes), the scene's obstacles, the root path on the floor and the footprints of the stance
-feet, and turns an :class:`hpp_irrt.locomotion.Animation` into a meshcat animation
-(``meshcat.animation.Animation``: position and quaternion keys of every mesh node, at the
-animation's frame rate) so that the standalone HTML replay (:meth:`save_html`, from
-``Visualizer.static_html()``) has play / pause / time-scrub controls.
+:class:`CharacterViewer` shows the character (its meshes, in the robot colour of
+:mod:`.colors`), the scene's obstacles (lighter and translucent), the root path on the
+floor and the footprints of the stance feet, and turns a walking animation into a meshcat
+animation so that the standalone HTML replay (:meth:`CharacterViewer.save_html`) has
+play / pause / time-scrub controls, a legend of what is drawn, a camera framing the walk
+and, by default, starts playing on load.
 
-meshcat animations key only position and quaternion: the mesh scales are applied once by a
-static ``set_transform`` (three.js decomposes it into position, quaternion and scale), the
-animation then moves the nodes rigidly.
+The viewer does not depend on the locomotion stack (which uses it to save its replays): it
+takes any ``character`` with a Pinocchio ``model`` and the ``urdf_path`` of its meshes
+(:class:`hpp_irrt.locomotion.HumanModel`) and any animation with the attributes of
+:class:`WalkAnimation` (:class:`hpp_irrt.locomotion.Animation`).
+
+Size: the meshes go as indexed buffers and the keyframes are decimated within
+``keyframe_tolerance`` (:mod:`.model_visualizer`, :mod:`.keyframes`); the footprints of
+each foot are one mesh. meshcat animations key only position and quaternion: the mesh
+scales are applied once by a static ``set_transform``, the animation moves nodes rigidly.
 
 The viewer draws on a ``meshcat.Visualizer`` given to its constructor (e.g. the process's
 shared one, :func:`hpp_irrt.viewer.shared_visualizer`); without one it starts a private
@@ -20,25 +26,26 @@ from __future__ import annotations
 
 import contextlib
 import io
-import json
 import logging
 import os
 import signal
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 import meshcat
-import meshcat.animation
 import meshcat.geometry as mg
-import meshcat.transformations as mt
 import numpy as np
 import pinocchio as pin
-from pinocchio.visualize import MeshcatVisualizer
 
 from .. import resources
-from ..locomotion.animation import Animation
-from ..locomotion.errors import HumanModelError
-from ..locomotion.human import HumanModel
+from ..errors import ModelError
+from .colors import ROBOT_RGBA, css, scene_rgba
+from .keyframes import CompactAnimation
+from .legend import Legend, LegendEntry
+from .model_visualizer import IndexedMeshGeometry, ModelVisualizer, main_color, set_colors
+from .page import Camera, frame_box, standalone_page
 
 log = logging.getLogger(__name__)
 
@@ -48,11 +55,43 @@ RIGHT_FOOT = 0xE04030
 PATH_COLOR = 0x20A040
 
 
+class Character(Protocol):
+    """What the viewer needs of the character: its model and the URDF of its meshes."""
+
+    model: pin.Model
+    urdf_path: Path
+
+
+class Step(Protocol):
+    """A stance of foot ``foot`` (0 left, 1 right) at ``(x, y)``, heading ``yaw``."""
+
+    foot: int
+    x: float
+    y: float
+    yaw: float
+
+
+class WalkAnimation(Protocol):
+    """What the viewer needs of a walking animation: configurations of the character
+    ``(F, nq)`` at ``fps``, the root ``(F, 3)`` (x, y, θ), the root path followed
+    ``(N, 3)`` or None, and the footsteps."""
+
+    configurations: np.ndarray
+    fps: float
+    root: np.ndarray
+    root_path: np.ndarray | None
+    footsteps: Sequence[Step]
+
+
 @dataclass(frozen=True)
 class CharacterViewerOptions:
     """``root`` meshcat node of the viewer; footprint size (m) along and across the foot and
     their forward offset from the ankle; whether to draw footprints and the root path;
-    ``visual_color`` RGBA of the body meshes (None: the URDF's)."""
+    ``visual_color`` RGBA of the body meshes (None: the URDF's); ``translucent_scene``: draw
+    obstacles lighter and translucent so that the character is seen through them;
+    ``keyframe_tolerance`` (m): the largest displacement of a mesh vertex of the replay
+    from the animation at any of its frames (keyframes within it are dropped);
+    ``character_height`` (m): height framed by the camera."""
 
     root: str = "locomotion"
     footprint_length: float = 0.27
@@ -60,7 +99,10 @@ class CharacterViewerOptions:
     footprint_offset: float = 0.07
     footprints: bool = True
     root_path: bool = True
-    visual_color: tuple[float, float, float, float] | None = (0.82, 0.72, 0.62, 1.0)
+    visual_color: tuple[float, float, float, float] | None = ROBOT_RGBA
+    translucent_scene: bool = True
+    keyframe_tolerance: float = 0.003
+    character_height: float = 1.8
 
 
 class CharacterViewer:
@@ -69,18 +111,24 @@ class CharacterViewer:
     def __init__(
         self,
         viewer: meshcat.Visualizer | None = None,
-        human: HumanModel | None = None,
+        human: Character | None = None,
         options: CharacterViewerOptions | None = None,
     ) -> None:
+        if human is None:
+            raise TypeError(
+                "CharacterViewer needs the character: human=HumanModel() (from hpp_irrt.locomotion)"
+            )
         self.options = options if options is not None else CharacterViewerOptions()
         self._owns_server = viewer is None
         if viewer is None:
             with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its URL
                 viewer = meshcat.Visualizer(zmq_url=None)
         self.vis = viewer
-        self.human = human if human is not None else HumanModel()
+        self.human = human
+        self.legend = Legend("hpp-irrt · walking animation")
+        self.animation: CompactAnimation | None = None
         self._scene_count = 0
-        self._camera: tuple[np.ndarray, np.ndarray] | None = None
+        self._camera: Camera | None = None
         self._load_character()
 
     # ------------------------------------------------------------------ lifecycle
@@ -120,16 +168,21 @@ class CharacterViewer:
                 package_dirs=[str(p) for p in resources.package_dirs()],
             )
         except Exception as exc:  # missing meshes
-            raise HumanModelError(f"cannot load the meshes of {human.urdf_path}: {exc}") from exc
+            raise ModelError(f"cannot load the meshes of {human.urdf_path}: {exc}") from exc
         self.visual_model = visual
-        self.viz = MeshcatVisualizer(human.model, pin.GeometryModel(), visual)
+        self.viz = ModelVisualizer(human.model, pin.GeometryModel(), visual)
         self.viz.initViewer(viewer=self.vis)
         color = None if self.options.visual_color is None else list(self.options.visual_color)
         self.viz.loadViewerModel(rootNodeName=f"{self.options.root}/human", visual_color=color)
-        self._nodes = [
-            self.viz.getViewerNodeName(g, pin.GeometryType.VISUAL) for g in visual.geometryObjects
-        ]
-        self.display(human.neutral())
+        self._nodes = [self.viz.node(g) for g in visual.geometryObjects]
+        self.display(pin.neutral(human.model))
+        self._character_legend()
+
+    def _character_legend(self, detail: str = "") -> None:
+        color = self.options.visual_color
+        swatch = css(color) if color is not None else main_color(self.visual_model.geometryObjects)
+        name = self.human.model.name or Path(self.human.urdf_path).stem
+        self.legend.set("human", LegendEntry(f"character ({name})", (swatch,), detail=detail))
 
     def show_scene(self, urdf: str | Path, name: str | None = None) -> None:
         """Draw the obstacles of a scene URDF (its visual geometry, else its collision one)."""
@@ -141,12 +194,22 @@ class CharacterViewer:
             geom = pin.buildGeomFromUrdf(
                 model, str(urdf), pin.GeometryType.COLLISION, package_dirs=dirs
             )
+        if self.options.translucent_scene:
+            set_colors(geom, scene_rgba)
         self._scene_count += 1
-        node = f"{self.options.root}/scene/{name or urdf.stem}_{self._scene_count}"
-        viz = MeshcatVisualizer(model, pin.GeometryModel(), geom)
+        key = f"scene/{name or urdf.stem}_{self._scene_count}"
+        viz = ModelVisualizer(model, pin.GeometryModel(), geom)
         viz.initViewer(viewer=self.vis)
-        viz.loadViewerModel(rootNodeName=node)
+        viz.loadViewerModel(rootNodeName=f"{self.options.root}/{key}")
         viz.display(pin.neutral(model))
+        self.legend.set(
+            key,
+            LegendEntry(
+                f"obstacles: {name or urdf.stem}",
+                (main_color(geom.geometryObjects),),
+                detail="(translucent)" if self.options.translucent_scene else "",
+            ),
+        )
 
     def display(self, q: np.ndarray) -> None:
         """Show the character at configuration ``q``."""
@@ -158,37 +221,39 @@ class CharacterViewer:
         meshcat 0.3.2 has no command for the orbit target: the live viewer keeps looking at
         the origin (the camera is placed at ``position``), the HTML export sets the target
         with a line of script (:meth:`static_html`)."""
-        self._camera = (np.asarray(target, dtype=float), np.asarray(position, dtype=float))
-        self.vis["/Cameras/default"].set_transform(np.eye(4))
-        x, y, z = self._camera[1]
-        self.vis["/Cameras/default/rotated/<object>"].set_property(
-            "position", [float(x), float(z), float(-y)]
+        self._camera = Camera(
+            tuple(map(float, np.asarray(target, dtype=float))),
+            tuple(map(float, np.asarray(position, dtype=float))),
         )
+        self._camera.apply(self.vis)
 
     # ------------------------------------------------------------------ animation
-    def _transforms(self, q: np.ndarray) -> list[np.ndarray]:
-        model, data = self.human.model, self.viz.data
-        pin.forwardKinematics(model, data, q)
-        pin.updateGeometryPlacements(model, data, self.visual_model, self.viz.visual_data)
-        return [m.homogeneous for m in self.viz.visual_data.oMg]
-
-    def load_animation(self, animation: Animation, play: bool = False) -> None:
-        """Send ``animation`` as a meshcat animation, with the root path and footprints."""
+    def load_animation(self, animation: WalkAnimation, play: bool = False) -> CompactAnimation:
+        """Send ``animation`` as a meshcat animation, with the root path and footprints;
+        returns what was sent (see :mod:`.keyframes`)."""
         opt = self.options
         if opt.root_path:
             self._draw_root_path(animation)
         if opt.footprints:
             self._draw_footprints(animation)
-        self.display(animation.configurations[0])
-        anim = meshcat.animation.Animation(default_framerate=animation.fps)
-        for k, q in enumerate(animation.configurations):
-            with anim.at_frame(self.vis, k) as frame:
-                for node, tf in zip(self._nodes, self._transforms(q), strict=True):
-                    frame[node].set_transform(tf)
+        Q = np.asarray(animation.configurations, dtype=float)
+        self.display(Q[0])  # static transforms = frame 0 (static tracks are left out)
+        self.animation = self.viz.animation(Q, animation.fps, opt.keyframe_tolerance)
         self._frame_camera(animation)
-        self.vis.set_animation(anim, play=play, repetitions=1)
+        self.vis.set_animation(self.animation, play=play, repetitions=1)
+        self._character_legend(
+            f"walking, {len(Q) / animation.fps:.1f} s (replay: Open Controls › Animations)"
+        )
+        log.info(
+            "animation: %d frames, %d of %d keys sent (tolerance %.3g m)",
+            len(Q),
+            self.animation.keys,
+            self.animation.original_keys,
+            opt.keyframe_tolerance,
+        )
+        return self.animation
 
-    def _draw_root_path(self, animation: Animation) -> None:
+    def _draw_root_path(self, animation: WalkAnimation) -> None:
         pts = animation.root_path if animation.root_path is not None else animation.root
         xyz = np.zeros((3, pts.shape[0]), dtype=np.float32)
         xyz[:2] = pts[:, :2].T
@@ -196,55 +261,52 @@ class CharacterViewer:
         self.vis[f"{self.options.root}/root_path"].set_object(
             mg.Line(mg.PointsGeometry(xyz), mg.LineBasicMaterial(color=PATH_COLOR, linewidth=2))
         )
+        self.legend.set("root_path", LegendEntry("root path", (css(PATH_COLOR),), "line"))
 
-    def _draw_footprints(self, animation: Animation) -> None:
+    def _draw_footprints(self, animation: WalkAnimation) -> None:
         opt = self.options
         node = self.vis[f"{opt.root}/footprints"]
         node.delete()
-        box = mg.Box([opt.footprint_length, opt.footprint_width, 0.004])
-        mats = [
-            mg.MeshLambertMaterial(color=LEFT_FOOT, opacity=0.6, transparent=True),
-            mg.MeshLambertMaterial(color=RIGHT_FOOT, opacity=0.6, transparent=True),
-        ]
-        for i, step in enumerate(animation.footsteps):
-            c, s = np.cos(step.yaw), np.sin(step.yaw)
-            tf = mt.rotation_matrix(step.yaw, [0, 0, 1])
-            tf[:3, 3] = [
-                step.x + c * opt.footprint_offset,
-                step.y + s * opt.footprint_offset,
-                0.002,
-            ]
-            node[f"{i:04d}"].set_object(box, mats[step.foot])
-            node[f"{i:04d}"].set_transform(tf)
+        self.legend.remove("footprints")
+        # a footprint is a flat rectangle: its 4 corners in the foot frame, 2 triangles
+        half = 0.5 * np.array([opt.footprint_length, opt.footprint_width])
+        corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * half
+        corners[:, 0] += opt.footprint_offset
+        for foot, (side, color) in enumerate((("left", LEFT_FOOT), ("right", RIGHT_FOOT))):
+            steps = [s for s in animation.footsteps if s.foot == foot]
+            if not steps:
+                continue
+            yaw = np.array([s.yaw for s in steps])
+            c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+            x = np.array([st.x for st in steps])[:, None] + c * corners[:, 0] - s * corners[:, 1]
+            y = np.array([st.y for st in steps])[:, None] + s * corners[:, 0] + c * corners[:, 1]
+            vertices = np.stack([x, y, np.full_like(x, 0.003)], axis=-1).reshape(-1, 3)
+            base = 4 * np.arange(len(steps))[:, None]
+            faces = (base[:, None, :] + np.array([[0, 1, 2], [0, 2, 3]])[None]).reshape(-1, 3)
+            material = mg.MeshLambertMaterial(color=color, opacity=0.6, transparent=True)
+            node[side].set_object(IndexedMeshGeometry(vertices, faces), material)
+            self.legend.set(
+                f"footprints/{side}",
+                LegendEntry(f"{side} footprints", (css(color),), detail=f"({len(steps)})"),
+            )
 
-    def _frame_camera(self, animation: Animation) -> None:
-        xy = animation.root[:, :2]
-        lo, hi = xy.min(axis=0), xy.max(axis=0)
-        centre = np.array([*(0.5 * (lo + hi)), 0.8])
-        extent = max(float(np.max(hi - lo)), 2.0)
-        self.set_camera(centre, centre + np.array([-0.25, -0.55, 1.0]) * extent)
+    def _frame_camera(self, animation: WalkAnimation) -> None:
+        xy = np.asarray(animation.root, dtype=float)[:, :2]
+        lower = np.array([*xy.min(axis=0), 0.0])
+        upper = np.array([*xy.max(axis=0), self.options.character_height])
+        camera = frame_box(lower, upper, direction=(-0.25, -0.55, 1.0))
+        self.set_camera(np.array(camera.target), np.array(camera.position))
 
     # ------------------------------------------------------------------ export
-    def static_html(self) -> str:
-        """``Visualizer.static_html()`` plus a script aiming the camera (see :meth:`set_camera`)."""
-        html = self.vis.static_html()
-        if self._camera is None:
-            return html
-        t, p = (np.array([v[0], v[2], -v[1]]) for v in self._camera)  # three.js is Y up
-        target, position = json.dumps(t.round(4).tolist()), json.dumps(p.round(4).tolist())
-        script = (
-            f"<script>(function(){{var t={target}, p={position};"
-            "viewer.controls.target.set(t[0], t[1], t[2]);"
-            "viewer.camera.position.set(p[0], p[1], p[2]);"
-            "viewer.controls.update(); viewer.set_dirty();})();</script>"
-        )
-        i = html.rfind("</body>")
-        return html[:i] + script + html[i:] if i >= 0 else html + script
+    def static_html(self, autoplay: bool = True) -> str:
+        """The standalone page: meshcat's static page with the camera target, the legend
+        and, if ``autoplay``, the animation playing on load (see :mod:`.page`)."""
+        return standalone_page(self.vis.static_html(), self.legend, self._camera, autoplay)
 
-    def save_html(self, path: str | Path) -> Path:
+    def save_html(self, path: str | Path, autoplay: bool = True) -> Path:
         """Write the standalone HTML replay of everything shown (with the animation)."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(self.static_html())
+        path.write_text(self.static_html(autoplay=autoplay))
         log.info("animation replay written to %s", path)
         return path

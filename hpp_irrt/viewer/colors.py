@@ -37,3 +37,39 @@ def colormap(
     rgb = (1 - f) * _VIRIDIS[i] + f * _VIRIDIS[i + 1]
     rgb[~finite] = 0.6
     return rgb
+
+
+#: The robot (or character) shown by the viewers: a saturated magenta found nowhere else in
+#: the scenes, the trees (viridis) or the paths, so that the robot stands out at t = 0.
+ROBOT_RGBA = (0.91, 0.16, 0.55, 1.0)
+
+#: Obstacles are drawn lighter and a little transparent (blend towards white by
+#: ``SCENE_LIGHTEN``, opacity ``SCENE_OPACITY``) so that the robot inside them stays visible.
+SCENE_LIGHTEN = 0.35
+SCENE_OPACITY = 0.55
+
+
+def scene_rgba(rgba: np.ndarray | tuple[float, ...]) -> tuple[float, float, float, float]:
+    """The colour of an obstacle whose own colour is ``rgba``: lighter, translucent."""
+    rgb = np.asarray(rgba, dtype=float)[:3]
+    rgb = (1.0 - SCENE_LIGHTEN) * rgb + SCENE_LIGHTEN
+    alpha = min(float(np.asarray(rgba, dtype=float)[3]), SCENE_OPACITY)
+    return (float(rgb[0]), float(rgb[1]), float(rgb[2]), alpha)
+
+
+def css(color: int | tuple[float, ...] | np.ndarray) -> str:
+    """CSS ``#rrggbb`` of a meshcat colour (0xRRGGBB int) or an RGB(A) tuple in [0, 1]."""
+    if isinstance(color, int | np.integer):
+        return f"#{int(color):06x}"
+    r, g, b = (int(round(255 * float(np.clip(c, 0.0, 1.0)))) for c in list(color)[:3])
+    return f"#{r:02x}{g:02x}{b:02x}"
+
+
+def hex_int(rgb: tuple[float, ...] | np.ndarray) -> int:
+    """meshcat's 0xRRGGBB of an RGB(A) tuple in [0, 1]."""
+    return int(css(rgb)[1:], 16)
+
+
+def colormap_css(samples: int = 6) -> tuple[str, ...]:
+    """CSS colours of ``samples`` evenly spaced points of :func:`colormap`, low to high."""
+    return tuple(css(c) for c in colormap(np.linspace(0.0, 1.0, samples), 0.0, 1.0))

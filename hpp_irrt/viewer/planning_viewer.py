@@ -5,8 +5,13 @@ a free flyer, x y on the floor for planar robots). The tree is sent incrementall
 :meth:`PlanningViewer.update_tree` call appends the edges added since the previous call as
 a new ``LineSegments`` chunk, never resending old ones — and can be redrawn whole, coloured
 by a label, with :meth:`PlanningViewer.show_tree`. :meth:`PlanningViewer.animate` keys the
-robot's visual geometries along a path into a meshcat animation, and
-:meth:`PlanningViewer.save_html` writes a standalone replay (``Visualizer.static_html()``).
+robot's visual geometries along a path into a meshcat animation (decimated keyframes,
+:mod:`.keyframes`), and :meth:`PlanningViewer.save_html` writes a standalone replay.
+
+The robot is drawn in the robot colour of :mod:`.colors`, the obstacles lighter and
+translucent, and every drawing call records what it drew in :attr:`PlanningViewer.legend`,
+which the replay shows over the scene (:mod:`.page`) with a camera framing the problem's
+bounds and the robot, and the animation playing on load unless ``autoplay=False``.
 """
 
 from __future__ import annotations
@@ -18,20 +23,36 @@ import meshcat
 import meshcat.geometry as mg
 import meshcat.transformations as mt
 import numpy as np
-import pinocchio as pin
-from meshcat.animation import Animation
-from pinocchio.visualize import MeshcatVisualizer
 
 from ..model import build_visual_model
 from ..path import Path
 from ..problem import Problem
 from ..tree import Tree
-from .colors import colormap
+from .colors import ROBOT_RGBA, colormap, colormap_css, css, scene_rgba
+from .keyframes import CompactAnimation
+from .legend import Legend, LegendEntry
+from .model_visualizer import ModelVisualizer, main_color, set_colors
+from .page import Camera, frame_box, standalone_page
 from .server import shared_visualizer
 
 log = logging.getLogger(__name__)
 
 GREEN, RED, BLUE, ORANGE, GREY = 0x22AA22, 0xDD2222, 0x2255DD, 0xFF8800, 0x777777
+_FREE_RGB, _COLLIDING_RGB = (0.13, 0.67, 0.13), (0.87, 0.13, 0.13)
+
+#: What the tree colours mean, by ``color_by`` label of :meth:`PlanningViewer.show_tree`.
+TREE_LABELS = {
+    "collisions": "collisions met extending each node",
+    "goal_distance": "distance of each node to the goal",
+    "iteration": "iteration that added each node",
+}
+
+#: Legend text of the pseudo-force arrows, by arrow name.
+ARROW_LABELS = {
+    "Fa": "Fa: the planner's pseudo-force (towards its promising nodes)",
+    "Fu": "Fu: the user's pseudo-force (the user's motion)",
+    "Fr": "Fr: the sampling direction (mix of Fa and Fu)",
+}
 
 
 def _segments(
@@ -50,6 +71,11 @@ def _segments(
     )
 
 
+def _number(x: float) -> str:
+    x = float(x)
+    return str(int(x)) if x.is_integer() and abs(x) < 1e9 else f"{x:.3g}"
+
+
 class PlanningViewer:
     """Draws a :class:`~hpp_irrt.problem.Problem` and what planners make of it in meshcat.
 
@@ -59,6 +85,11 @@ class PlanningViewer:
             (:func:`~hpp_irrt.viewer.server.shared_visualizer`).
         prefix: meshcat path under which everything is drawn (cleared first).
         floor_height: z of root positions of planar robots (m).
+        keyframe_tolerance: largest displacement of a robot vertex in the replay's
+            animation from the path, as a fraction of the robot's radius (keyframes within
+            it are dropped, :mod:`.keyframes`).
+        translucent_scene: draw the obstacles lighter and translucent so that the robot is
+            seen through them.
     """
 
     def __init__(
@@ -67,25 +98,44 @@ class PlanningViewer:
         visualizer: meshcat.Visualizer | None = None,
         prefix: str = "hpp_irrt",
         floor_height: float = 0.02,
+        keyframe_tolerance: float = 0.002,
+        translucent_scene: bool = True,
     ) -> None:
         self.problem = problem
         self.vis = visualizer if visualizer is not None else shared_visualizer()
         self.prefix = prefix
         self.floor_height = floor_height
+        self.keyframe_tolerance = keyframe_tolerance
+        self.legend = Legend(f"hpp-irrt · {problem.name}")
+        self.animation: CompactAnimation | None = None
         self.vis[prefix].delete()
         robot = problem.robot
         visual = build_visual_model(robot, problem.scene)
+        n_robot = len(robot.visual_model.geometryObjects)
+        set_colors(visual, lambda _: ROBOT_RGBA, range(n_robot))
+        if translucent_scene:
+            set_colors(visual, scene_rgba, range(n_robot, len(visual.geometryObjects)))
         self.robot_visual_names = [o.name for o in robot.visual_model.geometryObjects]
-        self.pin_viewer = MeshcatVisualizer(robot.model, robot.collision_model, visual)
+        self.pin_viewer = ModelVisualizer(robot.model, robot.collision_model, visual)
         self.pin_viewer.initViewer(viewer=self.vis)
         self.pin_viewer.loadViewerModel(rootNodeName=f"{prefix}/world")
         self._tree_chunks: dict[str, list[int]] = {}
+        self._robot_legend()
+        scene = list(visual.geometryObjects)[n_robot:]
+        if scene:
+            names = ", ".join(u.stem for u in problem.scene.urdfs) or "scene"
+            self.legend.set(
+                "scene",
+                LegendEntry(
+                    f"obstacles: {names}",
+                    (main_color(scene),),
+                    detail="(translucent)" if translucent_scene else "",
+                ),
+            )
         self.show(problem.q_start)
         self._markers()
-        lower, upper = problem.space.lower, problem.space.upper
-        centre = self.positions(0.5 * (lower + upper))[0]
-        extent = float(np.linalg.norm(self.positions(upper)[0] - self.positions(lower)[0]))
-        self.set_camera(centre, centre + extent * np.array([0.55, -0.6, 0.45]))
+        self.camera = self._framing_camera()
+        self.camera.apply(self.vis)
 
     # -- geometry helpers ------------------------------------------------------------------
     def positions(self, Q: np.ndarray) -> np.ndarray:
@@ -105,36 +155,40 @@ class PlanningViewer:
             node = self.vis[f"{self.prefix}/markers/{name}"]
             node.set_object(mg.Sphere(0.03), mg.MeshLambertMaterial(color=color))
             node.set_transform(mt.translation_matrix(self.positions(q)[0]))
+            self.legend.set(f"markers/{name}", LegendEntry(name, (css(color),), "dot"))
+
+    def _robot_legend(self, detail: str = "") -> None:
+        name = self.problem.robot.urdf.stem
+        self.legend.set("robot", LegendEntry(f"robot ({name})", (css(ROBOT_RGBA),), detail=detail))
+
+    def _framing_camera(self) -> Camera:
+        """The problem's bounds and the robot at its start, seen from above one corner (from
+        higher up for robots on the floor, whose obstacles are walls)."""
+        space, radius = self.problem.space, float(self.problem.radius)
+        corners = self.positions(np.vstack([space.lower, space.upper]))
+        start = self.positions(self.problem.q_start)[0]
+        lower = np.minimum(corners.min(axis=0), start - radius)
+        upper = np.maximum(corners.max(axis=0), start + radius)
+        planar = self.problem.root_joint != "freeflyer"
+        return frame_box(lower, upper, (0.3, -0.55, 1.0) if planar else (0.55, -0.6, 0.45))
 
     def set_camera(self, target: np.ndarray, position: np.ndarray) -> None:
-        """Orbit the default camera around ``target`` from ``position`` (world frame, z up).
+        """Look at ``target`` from ``position`` (world frame, z up); the live viewer keeps
+        looking at the origin (meshcat 0.3.2 has no orbit-target command), the replay page
+        looks at ``target``.
 
         (``MeshcatVisualizer.setCameraPosition`` is broken with meshcat 0.3.2.)
         """
-        target, position = np.asarray(target, dtype=float), np.asarray(position, dtype=float)
-        self.vis["/Cameras/default"].set_transform(mt.translation_matrix(target))
-        x, y, z = position - target  # three.js camera frame is y up
-        self.vis["/Cameras/default/rotated/<object>"].set_property(
-            "position", [float(x), float(z), float(-y)]
+        self.camera = Camera(
+            tuple(map(float, np.asarray(target, dtype=float))),
+            tuple(map(float, np.asarray(position, dtype=float))),
         )
+        self.camera.apply(self.vis)
 
     # -- robot -----------------------------------------------------------------------------
     def show(self, q: np.ndarray) -> None:
         """Place the robot at configuration ``q``."""
         self.pin_viewer.display(np.asarray(q, dtype=float))
-
-    def _robot_transforms(self, q: np.ndarray) -> dict[str, np.ndarray]:
-        pv = self.pin_viewer
-        pin.forwardKinematics(pv.model, pv.data, q)
-        pin.updateGeometryPlacements(pv.model, pv.data, pv.visual_model, pv.visual_data)
-        transforms = {}
-        for name in self.robot_visual_names:
-            gid = pv.visual_model.getGeometryId(name)
-            obj = pv.visual_model.geometryObjects[gid]
-            T = pv.visual_data.oMg[gid].homogeneous.copy()
-            T[:3, :3] = T[:3, :3] @ np.diag(obj.meshScale)
-            transforms[pv.getViewerNodeName(obj, pin.GeometryType.VISUAL)] = T
-        return transforms
 
     # -- tree ------------------------------------------------------------------------------
     def update_tree(self, tree: Tree, name: str = "tree", color: int = GREY) -> int:
@@ -150,6 +204,10 @@ class PlanningViewer:
         )
         self.vis[f"{self.prefix}/{name}/chunk{len(sent)}"].set_object(segments)
         sent.append(len(child))
+        self.legend.set(
+            f"trees/{name}",
+            LegendEntry(f"{name} (live)", (css(color),), "line", f"{sum(sent)} edges"),
+        )
         return len(child)
 
     def show_tree(
@@ -157,26 +215,42 @@ class PlanningViewer:
     ) -> None:
         """Redraw the whole tree in one geometry, coloured by a label.
 
-        ``color_by``: ``"collisions"`` (collisions met extending each node),
+        ``color_by``: ``"collisions"`` (collisions met extending each node, log scale),
         ``"goal_distance"``, ``"iteration"`` (age) or ``None`` (grey).
         """
+        if color_by is not None and color_by not in TREE_LABELS:
+            raise ValueError(f"color_by {color_by!r} not in {sorted(TREE_LABELS)} or None")
         self.vis[f"{self.prefix}/{name}"].delete()
+        self.legend.remove(f"trees/{name}")
         self._tree_chunks[name] = [len(tree) - 1]
         if len(tree) < 2:
             return
         parent, child = tree.edges()
         colors = None
+        entry = LegendEntry(name, (css(GREY),), "line", f"{len(child)} edges")
         if color_by is not None:
             values = {
                 "collisions": tree.collisions,
                 "goal_distance": tree.goal_distance,
                 "iteration": tree.iteration,
             }[color_by][: len(tree)]
-            colors = colormap(np.log1p(values) if color_by == "collisions" else values)[child]
+            log_scale = color_by == "collisions"
+            colors = colormap(np.log1p(values) if log_scale else values)[child]
+            finite = values[np.isfinite(values)]
+            span = (
+                f"{_number(finite.min())} → {_number(finite.max())}" if finite.size else "no value"
+            )
+            entry = LegendEntry(
+                f"{name}: {TREE_LABELS[color_by]}",
+                colormap_css(),
+                "gradient",
+                f"{span}{' (log scale)' if log_scale else ''}, {len(child)} edges",
+            )
         segments = _segments(
             self.positions(tree.nodes[parent]), self.positions(tree.nodes[child]), colors, GREY
         )
         self.vis[f"{self.prefix}/{name}/chunk0"].set_object(segments)
+        self.legend.set(f"trees/{name}", entry)
 
     # -- paths and forces ------------------------------------------------------------------
     def show_path(
@@ -194,6 +268,9 @@ class PlanningViewer:
             if len(points) > 1
             else mg.Sphere(0.01)
         )
+        detail = f"length {_number(path.length)}" if isinstance(path, Path) else ""
+        label = "solution path" if name == "solution" else name
+        self.legend.set(f"paths/{name}", LegendEntry(label, (css(color),), "line", detail))
 
     def show_user_path(self, Q: np.ndarray, colliding: np.ndarray, name: str = "user") -> None:
         """The user's path: green segments, red where the user's configuration collides."""
@@ -202,21 +279,46 @@ class PlanningViewer:
             return
         colliding = np.asarray(colliding, dtype=bool)
         bad = colliding[:-1] | colliding[1:]
-        colors = np.where(bad[:, None], [[0.87, 0.13, 0.13]], [[0.13, 0.67, 0.13]])
+        colors = np.where(bad[:, None], [_COLLIDING_RGB], [_FREE_RGB])
         points = self.positions(Q)
         self.vis[f"{self.prefix}/{name}"].set_object(
             _segments(points[:-1], points[1:], colors, GREEN, width=3.0)
         )
+        key = f"paths/{name}"
+        self.legend.remove(key)
+        if not bad.all():
+            self.legend.set(
+                f"{key}/free",
+                LegendEntry("user's path (collision free)", (css(_FREE_RGB),), "line"),
+            )
+        if bad.any():
+            self.legend.set(
+                f"{key}/colliding",
+                LegendEntry(
+                    "user's path through obstacles",
+                    (css(_COLLIDING_RGB),),
+                    "line",
+                    f"{100 * bad.mean():.0f} % of it",
+                ),
+            )
 
     def show_arrow(
-        self, name: str, origin: np.ndarray, vector: np.ndarray, color: int, radius: float = 0.008
+        self,
+        name: str,
+        origin: np.ndarray,
+        vector: np.ndarray,
+        color: int,
+        radius: float = 0.008,
+        label: str | None = None,
     ) -> None:
-        """An arrow (cylinder + cone, one transform) from ``origin`` along ``vector`` (3-D)."""
+        """An arrow (cylinder + cone, one transform) from ``origin`` along ``vector`` (3-D);
+        ``label`` in the legend (default: :data:`ARROW_LABELS` of ``name``, else ``name``)."""
         node = self.vis[f"{self.prefix}/arrows/{name}"]
         vector = np.asarray(vector, dtype=float)
         length = float(np.linalg.norm(vector))
         if length < 1e-9:
             node.set_property("visible", False)
+            self.legend.remove(f"arrows/{name}")
             return
         head = min(0.3 * length, 6 * radius)
         material = mg.MeshLambertMaterial(color=color)
@@ -234,32 +336,43 @@ class PlanningViewer:
         R = mt.rotation_matrix(angle, axis if np.linalg.norm(axis) > 1e-9 else [1.0, 0.0, 0.0])
         node.set_transform(mt.translation_matrix(origin) @ R)
         node.set_property("visible", True)
+        text = label if label is not None else ARROW_LABELS.get(name, name)
+        self.legend.set(f"arrows/{name}", LegendEntry(text, (css(color),), "arrow"))
 
     # -- replay ----------------------------------------------------------------------------
     def animate(
         self, path: Path, duration: float | None = None, fps: int = 30, speed: float = 0.5
-    ) -> Animation:
-        """Key the robot along ``path`` (at ``speed`` metric units/s unless ``duration``)."""
+    ) -> CompactAnimation:
+        """Key the robot along ``path`` (at ``speed`` metric units/s unless ``duration``);
+        returns what was sent (see :mod:`.keyframes`)."""
         duration = duration if duration is not None else max(path.length / speed, 1.0)
         frames = max(2, int(np.ceil(duration * fps)) + 1)
         Q = path.eval_many(np.linspace(0.0, path.length, frames))
-        animation = Animation(default_framerate=fps)
-        for k, q in enumerate(Q):
-            with animation.at_frame(self.vis, k) as frame:
-                for node, T in self._robot_transforms(q).items():
-                    frame[node].set_transform(T)
-        self.vis.set_animation(animation, play=False)
-        return animation
+        pv = self.pin_viewer
+        robot = [
+            pv.visual_model.geometryObjects[pv.visual_model.getGeometryId(n)]
+            for n in self.robot_visual_names
+        ]
+        self.show(Q[0])  # static transforms = frame 0 (static tracks are left out)
+        tolerance = self.keyframe_tolerance * float(self.problem.radius)
+        self.animation = pv.animation(Q, fps, tolerance, robot)
+        self.vis.set_animation(self.animation, play=False)
+        self._robot_legend(
+            f"moving along the solution, {(frames - 1) / fps:.1f} s "
+            "(replay: Open Controls › Animations)"
+        )
+        return self.animation
 
-    def static_html(self) -> str:
-        """The current scene as one standalone HTML page."""
-        return self.vis.static_html()
+    def static_html(self, autoplay: bool = True) -> str:
+        """The current scene as one standalone HTML page: meshcat's static page with the
+        camera target, the legend and, if ``autoplay``, the animation playing on load."""
+        return standalone_page(self.vis.static_html(), self.legend, self.camera, autoplay)
 
-    def save_html(self, file: str | FilePath) -> FilePath:
+    def save_html(self, file: str | FilePath, autoplay: bool = True) -> FilePath:
         """Write the standalone HTML replay to ``file``; returns its path."""
         file = FilePath(file)
         file.parent.mkdir(parents=True, exist_ok=True)
-        file.write_text(self.static_html())
+        file.write_text(self.static_html(autoplay=autoplay))
         log.info("wrote %s", file)
         return file
 
