@@ -58,10 +58,11 @@ def scene_rgba(rgba: np.ndarray | tuple[float, ...]) -> tuple[float, float, floa
 
 
 def css(color: int | tuple[float, ...] | np.ndarray) -> str:
-    """CSS ``#rrggbb`` of a meshcat colour (0xRRGGBB int) or an RGB(A) tuple in [0, 1]."""
+    """CSS ``#rrggbb`` of a meshcat colour (0xRRGGBB int) or an RGB(A) tuple in [0, 1]
+    (truncated to 8 bits as Pinocchio's ``MeshcatVisualizer`` does, so that both agree)."""
     if isinstance(color, int | np.integer):
         return f"#{int(color):06x}"
-    r, g, b = (int(round(255 * float(np.clip(c, 0.0, 1.0)))) for c in list(color)[:3])
+    r, g, b = (int(255 * float(np.clip(c, 0.0, 1.0))) for c in list(color)[:3])
     return f"#{r:02x}{g:02x}{b:02x}"
 
 

@@ -55,35 +55,35 @@ class CompactAnimation:
     """A meshcat animation with decimated, packed keyframes (see the module docstring).
 
     Args:
-        visualizer: the meshcat visualizer the node paths are relative to.
         fps: frame rate of the frames given to :meth:`add_node` (frames per second).
         tolerance: the largest displacement of a mesh vertex from where the full animation
             puts it, at any original frame (scene units).
     """
 
-    def __init__(self, visualizer, fps: float, tolerance: float) -> None:
+    def __init__(self, fps: float, tolerance: float) -> None:
         if not fps > 0 or not np.isfinite(fps):
             raise ValueError(f"animation frame rate must be > 0, got {fps}")
         if not tolerance >= 0:
             raise ValueError(f"keyframe tolerance must be >= 0, got {tolerance}")
-        self.vis, self.fps, self.tolerance = visualizer, float(fps), float(tolerance)
+        self.fps, self.tolerance = float(fps), float(tolerance)
         self.frames = 0
         self.tracks: dict[str, list[Track]] = {}  # node path -> its moving tracks
         self.original_keys = 0  # keys meshcat's Animation would have sent
 
     def add_node(
-        self, node: str, positions: np.ndarray, rotations: np.ndarray, radius: float
+        self, path: str, positions: np.ndarray, rotations: np.ndarray, radius: float
     ) -> None:
-        """Key node ``node`` (a path below the visualizer) through ``positions`` (F, 3) and
+        """Key the node at meshcat ``path`` (e.g. ``/meshcat/robot/link``, as
+        ``Visualizer[...].path.lower()`` gives) through ``positions`` (F, 3) and
         rotation matrices ``rotations`` (F, 3, 3), one per frame; ``radius`` bounds the
         distance of the node mesh's vertices from its origin."""
         positions = np.asarray(positions, dtype=float)
         rotations = Rotation.from_matrix(np.asarray(rotations, dtype=float))
         frames = len(positions)
         if frames < 2 or len(rotations) != frames:
-            raise ValueError(f"{node}: need >= 2 frames of positions and rotations alike")
+            raise ValueError(f"{path}: need >= 2 frames of positions and rotations alike")
         if self.frames and frames != self.frames:
-            raise ValueError(f"{node}: {frames} frames, the animation has {self.frames}")
+            raise ValueError(f"{path}: {frames} frames, the animation has {self.frames}")
         self.frames = frames
         self.original_keys += 2 * frames
         half = 0.5 * self.tolerance
@@ -104,7 +104,6 @@ class CompactAnimation:
         )
         if keep is not None:
             tracks.append(Track("quaternion", np.flatnonzero(keep), quats[keep]))
-        path = self.vis[node].path.lower()
         if tracks:
             self.tracks[path] = tracks
         else:

@@ -134,10 +134,11 @@ class ModelVisualizer(MeshcatVisualizer):
             for j, gid in enumerate(ids):
                 placement = self.visual_data.oMg[gid]
                 positions[k, j], rotations[k, j] = placement.translation, placement.rotation
-        animation = CompactAnimation(self.viewer, fps, tolerance)
+        animation = CompactAnimation(fps, tolerance)
         for j, obj in enumerate(objects):
             node = self.node(obj)
-            animation.add_node(node, positions[:, j], rotations[:, j], self.radius.get(node, 0.0))
+            path = self.viewer[node].path.lower()
+            animation.add_node(path, positions[:, j], rotations[:, j], self.radius.get(node, 0.0))
         return animation
 
 

@@ -238,13 +238,16 @@ class PlanningViewer:
             colors = colormap(np.log1p(values) if log_scale else values)[child]
             finite = values[np.isfinite(values)]
             span = (
-                f"{_number(finite.min())} → {_number(finite.max())}" if finite.size else "no value"
+                f"{_number(finite.min())} → {_number(finite.max())}"
+                if finite.size
+                else "not computed by this planner"
             )
+            unknown = ", grey: not computed" if 0 < finite.size < values.size else ""
             entry = LegendEntry(
                 f"{name}: {TREE_LABELS[color_by]}",
                 colormap_css(),
                 "gradient",
-                f"{span}{' (log scale)' if log_scale else ''}, {len(child)} edges",
+                f"{span}{' (log scale)' if log_scale else ''}{unknown}, {len(child)} edges",
             )
         segments = _segments(
             self.positions(tree.nodes[parent]), self.positions(tree.nodes[child]), colors, GREY
