@@ -45,7 +45,7 @@ from .colors import ROBOT_RGBA, css, scene_rgba
 from .keyframes import CompactAnimation
 from .legend import Legend, LegendEntry
 from .model_visualizer import IndexedMeshGeometry, ModelVisualizer, main_color, set_colors
-from .page import Camera, frame_box, standalone_page
+from .page import TOP_VIEW, Camera, frame_box, standalone_page
 
 log = logging.getLogger(__name__)
 
@@ -294,7 +294,7 @@ class CharacterViewer:
         xy = np.asarray(animation.root, dtype=float)[:, :2]
         lower = np.array([*xy.min(axis=0), 0.0])
         upper = np.array([*xy.max(axis=0), self.options.character_height])
-        camera = frame_box(lower, upper, direction=(-0.25, -0.55, 1.0))
+        camera = frame_box(lower, upper, TOP_VIEW)
         self.set_camera(np.array(camera.target), np.array(camera.position))
 
     # ------------------------------------------------------------------ export

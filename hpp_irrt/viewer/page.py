@@ -34,6 +34,11 @@ CAMERA_ID = "hpp-irrt-camera"
 
 _VIEWER_LINE = 'var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));'
 
+#: Directions the camera looks from (towards the target): above a corner for free-flying
+#: robots, nearly from above for robots on the floor among walls (less is hidden by them).
+CORNER_VIEW = (0.55, -0.6, 0.45)
+TOP_VIEW = (-0.15, -0.4, 1.0)
+
 #: meshcat's default camera: vertical field of view (deg), far clipping plane.
 _FOV_DEG = 75.0
 _DEFAULT_FAR = 100.0
@@ -74,7 +79,7 @@ class Camera:
 
 
 def frame_box(
-    lower: np.ndarray, upper: np.ndarray, direction: tuple[float, float, float] = (0.55, -0.6, 0.45)
+    lower: np.ndarray, upper: np.ndarray, direction: tuple[float, float, float] = CORNER_VIEW
 ) -> Camera:
     """A camera looking at the centre of the box ``[lower, upper]`` from ``direction``, far
     enough for the box's enclosing sphere to fit in meshcat's field of view."""

@@ -32,7 +32,7 @@ from .colors import ROBOT_RGBA, colormap, colormap_css, css, scene_rgba
 from .keyframes import CompactAnimation
 from .legend import Legend, LegendEntry
 from .model_visualizer import ModelVisualizer, main_color, set_colors
-from .page import Camera, frame_box, standalone_page
+from .page import CORNER_VIEW, TOP_VIEW, Camera, frame_box, standalone_page
 from .server import shared_visualizer
 
 log = logging.getLogger(__name__)
@@ -170,7 +170,7 @@ class PlanningViewer:
         lower = np.minimum(corners.min(axis=0), start - radius)
         upper = np.maximum(corners.max(axis=0), start + radius)
         planar = self.problem.root_joint != "freeflyer"
-        return frame_box(lower, upper, (0.3, -0.55, 1.0) if planar else (0.55, -0.6, 0.45))
+        return frame_box(lower, upper, TOP_VIEW if planar else CORNER_VIEW)
 
     def set_camera(self, target: np.ndarray, position: np.ndarray) -> None:
         """Look at ``target`` from ``position`` (world frame, z up); the live viewer keeps
