@@ -120,6 +120,7 @@ class PlanningViewer:
         self.pin_viewer.initViewer(viewer=self.vis)
         self.pin_viewer.loadViewerModel(rootNodeName=f"{prefix}/world")
         self._tree_chunks: dict[str, list[int]] = {}
+        self._arrow_visible: dict[str, bool] = {}
         self._robot_legend()
         scene = list(visual.geometryObjects)[n_robot:]
         if scene:
@@ -320,7 +321,7 @@ class PlanningViewer:
         vector = np.asarray(vector, dtype=float)
         length = float(np.linalg.norm(vector))
         if length < 1e-9:
-            node.set_property("visible", False)
+            self._set_visible(name, node, False)
             self.legend.remove(f"arrows/{name}")
             return
         head = min(0.3 * length, 6 * radius)
@@ -338,9 +339,15 @@ class PlanningViewer:
         angle = float(np.arctan2(np.linalg.norm(axis), y @ d))
         R = mt.rotation_matrix(angle, axis if np.linalg.norm(axis) > 1e-9 else [1.0, 0.0, 0.0])
         node.set_transform(mt.translation_matrix(origin) @ R)
-        node.set_property("visible", True)
+        self._set_visible(name, node, True)
         text = label if label is not None else ARROW_LABELS.get(name, name)
         self.legend.set(f"arrows/{name}", LegendEntry(text, (css(color),), "arrow"))
+
+    def _set_visible(self, name: str, node, visible: bool) -> None:
+        # the server appends every set_property to the page: send only the changes
+        if self._arrow_visible.get(name) != visible:
+            node.set_property("visible", visible)
+            self._arrow_visible[name] = visible
 
     # -- replay ----------------------------------------------------------------------------
     def animate(

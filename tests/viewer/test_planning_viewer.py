@@ -221,3 +221,16 @@ def test_the_replay_follows_the_path_within_the_tolerance_with_few_keys(
     assert worst <= tolerance * (1 + 1e-3) + 1e-6
     # two geodesic segments at constant speed: a handful of keys instead of every frame
     assert sent.keys <= 0.1 * sent.original_keys
+
+
+def test_redrawing_an_arrow_does_not_pile_up_properties_in_the_page(viewer, page_commands):
+    for k in range(50):  # a live session redraws the forces ~10 times a second
+        viewer.show_arrow("Fu", np.zeros(3), np.array([0.1, 0.01 * k, 0.0]), 0x22AA22)
+    viewer.show_arrow("Fu", np.zeros(3), np.zeros(3), 0x22AA22)
+    viewer.show_arrow("Fu", np.zeros(3), np.zeros(3), 0x22AA22)
+    props = [
+        c
+        for c in page_commands(viewer.static_html())
+        if c["type"] == "set_property" and c["path"].endswith("/arrows/Fu")
+    ]
+    assert [c["value"] for c in props] == [True, False]
