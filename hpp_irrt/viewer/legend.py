@@ -39,14 +39,17 @@ class LegendEntry:
 
 
 class Legend:
-    """Ordered legend entries, by key (entries keep the order in which they were first set)."""
+    """Legend entries by key, shown in the order in which each key was first set (a thing
+    hidden and shown again, like a pseudo-force arrow, keeps its place)."""
 
     def __init__(self, title: str = "") -> None:
         self.title = title
         self._entries: dict[str, LegendEntry] = {}
+        self._rank: dict[str, int] = {}
 
     def set(self, key: str, entry: LegendEntry) -> None:
         """Add or replace the entry of ``key``."""
+        self._rank.setdefault(key, len(self._rank))
         self._entries[key] = entry
 
     def remove(self, key: str) -> None:
@@ -56,7 +59,7 @@ class Legend:
 
     def entries(self) -> dict[str, LegendEntry]:
         """A copy of the entries, by key, in display order."""
-        return dict(self._entries)
+        return {k: self._entries[k] for k in sorted(self._entries, key=self._rank.__getitem__)}
 
     def __len__(self) -> int:
         return len(self._entries)
@@ -65,7 +68,7 @@ class Legend:
         """The legend as a fixed overlay ``<div>`` (empty string when there is no entry)."""
         if not self._entries:
             return ""
-        rows = "".join(_row(key, e) for key, e in self._entries.items())
+        rows = "".join(_row(key, e) for key, e in self.entries().items())
         title = f'<div class="title">{html.escape(self.title)}</div>' if self.title else ""
         return f'<style>{_CSS}</style><div id="{LEGEND_ID}">{title}<ul>{rows}</ul></div>'
 

@@ -71,6 +71,11 @@ def _segments(
     )
 
 
+def _percent(fraction: float) -> str:
+    pct = 100.0 * float(fraction)
+    return "< 0.1 %" if 0 < pct < 0.1 else f"{pct:.0f} %" if pct >= 10 else f"{pct:.1f} %"
+
+
 def _number(x: float) -> str:
     x = float(x)
     return str(int(x)) if x.is_integer() and abs(x) < 1e9 else f"{x:.3g}"
@@ -302,7 +307,7 @@ class PlanningViewer:
                     "user's path through obstacles",
                     (css(_COLLIDING_RGB),),
                     "line",
-                    f"{100 * bad.mean():.0f} % of it",
+                    f"{_percent(bad.mean())} of it",
                 ),
             )
 

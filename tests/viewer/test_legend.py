@@ -13,7 +13,7 @@ def keys_in(html: str) -> list[str]:
     return re.findall(r'<li data-key="([^"]+)"', html)
 
 
-def test_entries_keep_their_first_order_and_are_replaced_in_place():
+def test_entries_keep_their_first_place_and_are_replaced_in_place():
     legend = Legend("title")
     legend.set("robot", LegendEntry("robot", ("#ff0000",)))
     legend.set("trees/tree", LegendEntry("tree", ("#777777",), "line"))
@@ -21,6 +21,10 @@ def test_entries_keep_their_first_order_and_are_replaced_in_place():
     assert list(legend.entries()) == ["robot", "trees/tree"]
     assert legend.entries()["robot"].label == "robot, moving"
     assert keys_in(legend.html()) == ["robot", "trees/tree"]
+    legend.remove("robot")  # hidden, then shown again: back in its place
+    legend.set("arrows/Fa", LegendEntry("Fa", ("#dd2222",), "arrow"))
+    legend.set("robot", LegendEntry("robot", ("#ff0000",)))
+    assert keys_in(legend.html()) == ["robot", "trees/tree", "arrows/Fa"]
 
 
 def test_removing_a_key_removes_its_children_only():

@@ -83,8 +83,13 @@ def test_the_legend_lists_what_is_drawn_and_nothing_else(viewer, hole):
     viewer.show_user_path(np.array([hole.q_start, hole.q_goal, hole.q_start]), [0, 1, 0])
     entries = viewer.legend.entries()
     assert "paths/user/colliding" in entries
-    assert "100 %" in entries["paths/user/colliding"].detail  # both segments touch it
+    assert entries["paths/user/colliding"].detail == "100 % of it"  # both segments touch it
     assert "paths/user/free" not in entries
+    Q = np.array([hole.q_start] * 400 + [hole.q_goal])
+    viewer.show_user_path(Q, np.r_[np.zeros(399, bool), True, False])  # 2 of 400 segments
+    entries = viewer.legend.entries()
+    assert entries["paths/user/colliding"].detail == "0.5 % of it"
+    assert "paths/user/free" in entries
     viewer.show_arrow("Fa", np.zeros(3), np.array([0.1, 0.0, 0.0]), 0xDD2222)
     assert viewer.legend.entries()["arrows/Fa"].colors == ("#dd2222",)
     assert "planner" in viewer.legend.entries()["arrows/Fa"].label
