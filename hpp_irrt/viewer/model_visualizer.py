@@ -74,10 +74,12 @@ def set_colors(
     rgba: Callable[[np.ndarray], tuple[float, ...]],
     ids: Iterable[int] | None = None,
 ) -> None:
-    """Replace the colour of geometry objects ``ids`` (default all) by ``rgba(old colour)``."""
+    """Replace the colour of geometry objects ``ids`` (default all) by ``rgba(old colour)``,
+    also over the materials of collada meshes (``overrideMaterial``)."""
     for i in range(len(geom.geometryObjects)) if ids is None else ids:
         obj = geom.geometryObjects[i]
         obj.meshColor = np.asarray(rgba(np.asarray(obj.meshColor, dtype=float)), dtype=float)
+        obj.overrideMaterial = True
 
 
 def main_color(objects: Iterable[pin.GeometryObject]) -> str:

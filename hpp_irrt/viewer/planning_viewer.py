@@ -95,6 +95,8 @@ class PlanningViewer:
             it are dropped, :mod:`.keyframes`).
         translucent_scene: draw the obstacles lighter and translucent so that the robot is
             seen through them.
+        robot_color: RGBA of the robot (default: :data:`~.colors.ROBOT_RGBA`, a colour
+            found nowhere else in the view); None keeps the URDF's colours.
     """
 
     def __init__(
@@ -105,6 +107,7 @@ class PlanningViewer:
         floor_height: float = 0.02,
         keyframe_tolerance: float = 0.002,
         translucent_scene: bool = True,
+        robot_color: tuple[float, float, float, float] | None = ROBOT_RGBA,
     ) -> None:
         self.problem = problem
         self.vis = visualizer if visualizer is not None else shared_visualizer()
@@ -117,7 +120,13 @@ class PlanningViewer:
         robot = problem.robot
         visual = build_visual_model(robot, problem.scene)
         n_robot = len(robot.visual_model.geometryObjects)
-        set_colors(visual, lambda _: ROBOT_RGBA, range(n_robot))
+        if robot_color is not None:
+            set_colors(visual, lambda _: robot_color, range(n_robot))
+        self._robot_swatch = (
+            css(robot_color)
+            if robot_color is not None
+            else main_color(list(visual.geometryObjects)[:n_robot])
+        )
         if translucent_scene:
             set_colors(visual, scene_rgba, range(n_robot, len(visual.geometryObjects)))
         self.robot_visual_names = [o.name for o in robot.visual_model.geometryObjects]
@@ -165,7 +174,9 @@ class PlanningViewer:
 
     def _robot_legend(self, detail: str = "") -> None:
         name = self.problem.robot.urdf.stem
-        self.legend.set("robot", LegendEntry(f"robot ({name})", (css(ROBOT_RGBA),), detail=detail))
+        self.legend.set(
+            "robot", LegendEntry(f"robot ({name})", (self._robot_swatch,), detail=detail)
+        )
 
     def _framing_camera(self) -> Camera:
         """The problem's bounds and the robot at its start, seen from above one corner (from

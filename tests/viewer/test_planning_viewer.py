@@ -152,6 +152,21 @@ def test_the_robot_has_its_own_colour_and_the_scene_is_translucent(viewer, hole,
         assert material["transparent"] and material["opacity"] <= SCENE_OPACITY
 
 
+def test_robot_color_none_keeps_the_urdf_colours_and_the_legend_says_so(hole, page_commands):
+    urdf_rgba = hole.robot.visual_model.geometryObjects[0].meshColor
+    try:
+        viewer = PlanningViewer(hole, robot_color=None)
+        commands = page_commands(viewer.static_html())
+    finally:
+        close_server()
+    name = hole.robot.visual_model.geometryObjects[0].name
+    (command,) = [
+        c for c in commands if c["type"] == "set_object" and c["path"].endswith("/visuals/" + name)
+    ]
+    assert command["object"]["materials"][0]["color"] == hex_int(urdf_rgba)
+    assert viewer.legend.entries()["robot"].colors == (f"#{hex_int(urdf_rgba):06x}",)
+
+
 def test_the_camera_frames_the_bounds_even_away_from_the_origin(tmp_path, page_commands):
     wall = tmp_path / "wall.urdf"
     wall.write_text(generate("wall_with_hole", hole_size=0.34))
