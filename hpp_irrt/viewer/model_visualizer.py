@@ -73,13 +73,16 @@ def set_colors(
     geom: pin.GeometryModel,
     rgba: Callable[[np.ndarray], tuple[float, ...]],
     ids: Iterable[int] | None = None,
+    override_materials: bool = False,
 ) -> None:
-    """Replace the colour of geometry objects ``ids`` (default all) by ``rgba(old colour)``,
-    also over the materials of collada meshes (``overrideMaterial``)."""
+    """Replace the colour of geometry objects ``ids`` (default all) by ``rgba(old colour)``;
+    collada meshes keep their own materials (colours, textures) unless
+    ``override_materials``."""
     for i in range(len(geom.geometryObjects)) if ids is None else ids:
         obj = geom.geometryObjects[i]
         obj.meshColor = np.asarray(rgba(np.asarray(obj.meshColor, dtype=float)), dtype=float)
-        obj.overrideMaterial = True
+        if override_materials:
+            obj.overrideMaterial = True
 
 
 def main_color(objects: Iterable[pin.GeometryObject]) -> str:

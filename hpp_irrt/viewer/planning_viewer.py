@@ -121,7 +121,7 @@ class PlanningViewer:
         visual = build_visual_model(robot, problem.scene)
         n_robot = len(robot.visual_model.geometryObjects)
         if robot_color is not None:
-            set_colors(visual, lambda _: robot_color, range(n_robot))
+            set_colors(visual, lambda _: robot_color, range(n_robot), override_materials=True)
         self._robot_swatch = (
             css(robot_color)
             if robot_color is not None
