@@ -37,15 +37,28 @@ def hole(tmp_path: Path) -> Problem:
     return hole_problem(tmp_path)
 
 
+def dense_samples(path, step: float) -> np.ndarray:
+    """Configurations along ``path`` such that no robot point moves more than ``step``
+    between two of them (each local path sampled by its own point-speed bound)."""
+    local = path.local_paths
+    if local is None:
+        return path.waypoints
+    n = np.maximum(1, np.ceil(local.length * local.speed_bound() / step)).astype(np.int64)
+    edge = np.repeat(np.arange(len(n)), n + 1)
+    j = np.concatenate([np.arange(k + 1) for k in n])
+    return local.eval(edge, j / n[edge] * local.length[edge])
+
+
 def assert_path_collision_free(
-    problem: Problem, waypoints: np.ndarray, finer: int = FINER, ends: bool = True
+    problem: Problem, waypoints, finer: int = FINER, ends: bool = True
 ) -> None:
-    """Re-check a path at ``resolution / finer`` with no security margin (and that it joins
-    the problem's start and goal when ``ends``)."""
+    """Re-check a path (a :class:`~hpp_irrt.steering.Path`, or waypoints joined by straight
+    local paths) with no security margin, robot points moving at most ``resolution / finer``
+    between samples (and check that it joins the problem's start and goal when ``ends``)."""
     from hpp_irrt.steering.path import Path as CPath
 
-    path = CPath(problem.space, waypoints)
-    Q = path.sample(problem.resolution / finer)
+    path = waypoints if isinstance(waypoints, CPath) else CPath(problem.space, waypoints)
+    Q = dense_samples(path, problem.resolution / finer)
     checker = CollisionChecker(problem.space, problem.geometry_model, security_margin=0.0)
     hits = checker.collisions(Q)
     assert not hits.any(), f"{hits.sum()} of {len(Q)} re-checked configurations collide"

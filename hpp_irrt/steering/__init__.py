@@ -13,6 +13,7 @@ from ..errors import ProblemError
 from ..spaces.configuration_space import ConfigurationSpace
 from .base import ReversedSteering, SteeringMethod
 from .bezier import BezierOptions, BezierPaths, BezierSteering
+from .errors import SteeringError
 from .local_path import LocalPaths
 from .path import Path
 from .straight import StraightPaths, StraightSteering
@@ -42,6 +43,7 @@ __all__ = [
     "LocalPaths",
     "Path",
     "ReversedSteering",
+    "SteeringError",
     "SteeringMethod",
     "StraightPaths",
     "StraightSteering",

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..spaces.configuration_space import ConfigurationSpace
+from .errors import SteeringError
 from .local_path import LocalPaths
 
 
@@ -60,6 +61,20 @@ class SteeringMethod(ABC):
         """The local path ``q0 → q1``, or ``None`` if this method cannot join them."""
         paths, ok = self.steer(np.asarray(q0)[None, :], np.asarray(q1)[None, :])
         return paths if ok[0] else None
+
+    def join(self, q0: np.ndarray, q1: np.ndarray) -> LocalPaths:
+        """The local path ``q0 → q1``; :class:`SteeringError` saying why if there is none."""
+        path = self.steer_one(q0, q1)
+        if path is None:
+            raise SteeringError(
+                f"{self.kind} steering cannot join {np.round(q0, 6).tolist()} to "
+                f"{np.round(q1, 6).tolist()}: {self.why_not(np.asarray(q0), np.asarray(q1))}"
+            )
+        return path
+
+    def why_not(self, q0: np.ndarray, q1: np.ndarray) -> str:
+        """Why ``q0 → q1`` cannot be joined (for error messages)."""
+        return "no local path"
 
     def reversed(self) -> SteeringMethod:
         """Steering for a tree grown from the goal: ``steer(a, b)`` is the reverse of this

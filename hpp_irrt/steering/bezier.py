@@ -346,6 +346,19 @@ class BezierSteering(SteeringMethod):
         moving = paths.min_speed() > 1e-6 * np.maximum(chord, 1e-12)
         return (chord >= 1e-12) & moving & (bend <= self.options.max_curvature)
 
+    def why_not(self, q0: np.ndarray, q1: np.ndarray) -> str:
+        chord = float(np.linalg.norm(q1[:2] - q0[:2]))
+        if chord < 1e-12:
+            return "they are at the same place (a turn in place joins equal positions only)"
+        bends = []
+        for d in (1.0, -1.0) if self.options.backward else (1.0,):
+            curve = self._curves(q0[None, :], q1[None, :], d)
+            bends.append(float(np.abs(curve.curvature(_CURVATURE_GRID[None, :])).max()))
+        return (
+            f"the curve would bend with curvature {min(bends):.3g} (1/length unit) over "
+            f"{chord:.3g} of chord, beyond max_curvature {self.options.max_curvature:.3g}"
+        )
+
     def turns(self, Q0: np.ndarray, heading: np.ndarray) -> BezierPaths:
         """Turns in place from ``Q0`` to the unit ``heading`` vectors (the shorter way)."""
         theta0 = np.arctan2(Q0[:, 3], Q0[:, 2])
@@ -382,8 +395,9 @@ class BezierSteering(SteeringMethod):
         Exact curves where feasible; elsewhere the free end's heading is replaced by the
         chord direction (forward) or its opposite (backward), whichever is feasible and
         shorter — a walker heading for a point rather than for a pose. Heading for a point
-        *behind* (more than 90° off the current heading) starts by turning in place to face
-        it, as a person turns around rather than walking a loop (``toward`` only).
+        *behind* (more than 90° off the current heading), or one too close aside for any
+        curve within the bound, starts by turning in place to face it, as a person turns
+        around rather than walking a loop (``toward`` only).
         """
         paths, ok = self.steer(Q0, Q1)
         exact = ok.copy()
@@ -407,7 +421,8 @@ class BezierSteering(SteeringMethod):
             use = retry[best_ok]
             P[use], d[use], turn[use] = best_P[best_ok], best_d[best_ok], 0.0
             ok[use] = True
-        spin = np.flatnonzero(behind & free_end & ~exact) if free_end else np.zeros(0, int)
+        spin = np.flatnonzero(~ok | (behind & ~exact)) if free_end else np.zeros(0, int)
+        spin = spin[norm[spin, 0] > 0]
         if spin.size:
             turns = self.turns(Q0[spin], heading[spin])
             P[spin], d[spin], turn[spin] = turns.P, 0.0, turns.turn
