@@ -1,38 +1,73 @@
-"""Planar root paths of the character: input checks and SE(2) helpers.
+"""The root curve the character walks: the planned root path, exactly, with validated corner
+blends.
 
-A root configuration is a Pinocchio planar-joint configuration ``[x, y, cos θ, sin θ]``
-(nq 4, nv 3, tangent ``(v_x, v_y, ω)`` in the body frame). Paths arrive as a
-:class:`hpp_irrt.path.Path` (anything with ``.waypoints``), an ``(N, 4)`` array of planar
-configurations, an ``(N, 3)`` array of ``(x, y, θ)`` or, for a ``translation2d`` root, an
-``(N, 2)`` array of positions whose heading is derived from the walking direction.
+Inputs
+    A root configuration is a Pinocchio planar-joint configuration ``[x, y, cos θ, sin θ]``
+    (nq 4) or, for a ``translation2d`` root, a position ``[x, y]`` (nq 2). A root path is a
+    planner's :class:`hpp_irrt.path.Path` (used through ``space``, ``length``, ``eval_many``,
+    ``derivative``, ``waypoints`` and the waypoints' parameters ``cumulative``), anything with
+    ``.waypoints``, or an array: ``(N, 4)`` planar configurations, ``(N, 3)`` ``(x, y, θ)``,
+    ``(N, 2)`` positions. Arrays (and objects with waypoints only) are joined by the straight
+    geodesics of the problem's space when a problem is given, else of an R² × SO(2) space of
+    rotation weight ``RootPathOptions.rotation_radius``.
 
-All SE(2) arithmetic goes through Pinocchio's planar Lie group (``pin.integrate``,
-``pin.interpolate``, ``pin.difference``). The only conversion to coordinates is
-``θ = atan2(sin θ, cos θ)`` unwrapped along the path, which TOPPRA uses as the geometric
-path ``(x, y, θ)``.
+Coordinates
+    The curve is ``p(σ) = (x, y, θ)`` with θ unwrapped (continuous), over its own parameter σ
+    (the path's parameter on the parts that follow the path). Coordinates come from the
+    space's Lie-group ``difference`` between configurations a short way apart (R² × SO(2):
+    ``(Δx, Δy, Δθ)``), so θ is never read off a ``(cos, sin)`` pair; configurations of blends
+    come from ``integrate``.
+
+Pieces
+    * :class:`PathSpan` — a part ``[a, b]`` of the path with a continuous tangent: ``p(σ)``
+      is the path at ``a + σ``, evaluated with the path's own ``eval_many`` / ``derivative``
+      (the planner's geodesic), θ included. For a ``translation2d`` root the heading is the
+      direction of the tangent (the cylinder is symmetric).
+    * :class:`CornerBlend` — at a corner (the tangent jumps), the part ``[s_k − r, s_k + r]``
+      is replaced by the quintic Hermite curve matching position, first and second
+      derivatives of the path at both ends (so curvature is continuous). It is kept only if
+      it deviates from the planned heading by at most ``max_heading_deviation`` (compared at
+      the same path parameter) and passes :func:`first_collision`; else its radius is halved,
+      and after ``attempts`` halvings the character stops at the corner.
+    * :class:`TurnInPlace` — at a corner of a ``translation2d`` path: stop, turn by the short
+      way to the next direction, go on.
+
+    Pieces joined with a continuous tangent form a *section*; the character stops between
+    sections (unblended corners, turns in place) and at both ends.
 
 Checks (:class:`RootPathError`): fewer than two waypoints, NaN/inf, ``(cos, sin)`` pairs off
-the unit circle, a jump, zero total length. A planner's path may legitimately have long
-straight segments (after shortcutting), so a *jump* is a step that stands out: longer
-(in ``ds = sqrt(dx² + dy² + (r·dθ)²)``) than ``jump_ratio`` times the median step of the
-path and than ``min_jump`` metres, or longer than ``max_step`` metres, or a rotation of
-``max_turn`` (π) or more between two waypoints (its direction is ambiguous).
+the unit circle, a jump, zero total length, a root path whose space is not a walking root. A
+planner's path may legitimately have long straight segments (after shortcutting), so a *jump*
+is a step that stands out: longer (in ``ds = sqrt(dx² + dy² + (r·dθ)²)``) than ``jump_ratio``
+times the median step of the path and than ``min_jump`` metres, or longer than ``max_step``
+metres, or a rotation of ``max_turn`` (π) or more between two waypoints (its direction is
+ambiguous).
 """
 
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from math import comb
 
 import numpy as np
 import pinocchio as pin
 
+from ..collision import CollisionChecker
+from ..configuration_space import ConfigurationSpace
+from ..model import make_root_joint
+from ..path import Path
 from .errors import RootPathError
 
 log = logging.getLogger(__name__)
 
 _PLANAR = pin.Model()
 _PLANAR.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "root")
+
+#: Bounds of the spaces built for root paths given as arrays (the bounds play no role).
+_FAR = 1e6
 
 
 def planar_model() -> pin.Model:
@@ -65,29 +100,53 @@ def integrate_twist(start: np.ndarray, twist: np.ndarray, times: np.ndarray) -> 
 
 
 @dataclass(frozen=True)
+class BlendOptions:
+    """Corner blends (see the module docstring).
+
+    * ``enabled``: blend corners at all (else stop at every corner).
+    * ``radius`` (path parameter units, m): largest part of the path replaced on each side
+      of a corner; also at most half of each adjacent span.
+    * ``max_heading_deviation`` (rad): largest difference between the blend's heading and
+      the planned heading at the same path parameter (0.5°).
+    * ``check_step`` (m): largest displacement of any point of the robot between two
+      checked samples of a blend (see :func:`first_collision`).
+    * ``attempts``: halvings of the radius of a colliding blend before stopping at the
+      corner instead.
+    * ``min_speed_ratio``: a blend whose speed drops below this fraction of the path's (a
+      corner that nearly reverses the motion) is not used.
+    """
+
+    enabled: bool = True
+    radius: float = 0.5
+    max_heading_deviation: float = float(np.radians(0.5))
+    check_step: float = 0.002
+    attempts: int = 4
+    min_speed_ratio: float = 0.2
+
+
+@dataclass(frozen=True)
 class RootPathOptions:
-    """Checks and resampling of root paths.
+    """Checks, pieces and sampling of root paths.
 
     * ``jump_ratio``, ``min_jump`` (m), ``max_step`` (m), ``max_turn`` (rad): a step between
       consecutive waypoints is a jump when it is longer than ``jump_ratio`` × the median step
       and ``min_jump``, or longer than ``max_step``, or turns by ``max_turn`` or more.
-    * ``resolution`` (m): spacing of the densified path (SE(2) geodesic interpolation between
-      waypoints) handed to TOPPRA.
-    * ``rotation_radius`` (m): weight of rotations in the path length,
-      ``ds² = dx² + dy² + (r·dθ)²``.
-    * ``smoothing`` (m): standard deviation, in path length, of the Gaussian that smooths the
-      densified path (waypoints joined by geodesics have piecewise-constant curvature, whose
-      jumps would be acceleration spikes); it moves the path by ``≈ κσ²/2`` on curves of
-      curvature ``κ`` and cuts sharp corners by ``≈ 0.4σ``. 0 disables it.
+    * ``rotation_radius`` (m per rad): weight of rotations in the metric of root paths given
+      as arrays without a problem, and the parameter length of a turn in place per radian.
+    * ``resolution`` (m): spacing of :attr:`RootCurve.display` (the drawn root path).
+    * ``blend``: :class:`BlendOptions`.
     """
 
     jump_ratio: float = 25.0
     min_jump: float = 0.5
     max_step: float = 50.0
     max_turn: float = np.pi
-    resolution: float = 0.05
     rotation_radius: float = 0.5
-    smoothing: float = 0.08
+    resolution: float = 0.05
+    blend: BlendOptions = field(default_factory=BlendOptions)
+
+
+# -- input checks ---------------------------------------------------------------------------
 
 
 def _waypoints(path: object) -> np.ndarray:
@@ -158,16 +217,14 @@ def root_path_xytheta(
             )
         xyt = from_planar(arr)
         steps = np.array([pin.difference(_PLANAR, arr[i], arr[i + 1]) for i in range(n - 1)])
-        dtheta = steps[:, 2]
-        xyt[:, 2] = xyt[0, 2] + np.concatenate([[0.0], np.cumsum(dtheta)])
+        xyt[:, 2] = xyt[0, 2] + np.concatenate([[0.0], np.cumsum(steps[:, 2])])
     elif nq == 3:
         xyt = arr.copy()
     else:
         xyt = np.column_stack([arr, heading_from_translation(arr)])
-        log.info("translation2d root path: heading taken from the walking direction")
     d = np.diff(xyt, axis=0)
     trans = np.linalg.norm(d[:, :2], axis=1)
-    rot = np.abs(d[:, 2])
+    rot = np.abs(d[:, 2]) if nq != 2 else np.zeros(n - 1)
     step = np.hypot(trans, options.rotation_radius * rot)
     limit = min(
         options.max_step, max(options.min_jump, options.jump_ratio * float(np.median(step)))
@@ -185,45 +242,608 @@ def root_path_xytheta(
     return xyt
 
 
-def densify(xyt: np.ndarray, options: RootPathOptions | None = None) -> np.ndarray:
-    """Waypoints ``(x, y, θ)`` resampled every ``options.resolution`` (path-length metric) along
-    the SE(2) geodesics between consecutive waypoints (``pin.interpolate`` on the planar
-    joint), θ kept unwrapped."""
+def root_space(root_joint: str, rotation_weight: float) -> ConfigurationSpace:
+    """The configuration space of a lone walking root (for root paths given as arrays)."""
+    model = pin.Model()
+    model.addJoint(0, make_root_joint(root_joint), pin.SE3.Identity(), "root")
+    lower = np.full(model.nq, -_FAR)
+    return ConfigurationSpace(model, lower, -lower, rotation_weight)
+
+
+def _is_path(obj: object) -> bool:
+    names = ("space", "length", "eval_many", "derivative", "cumulative")
+    return all(hasattr(obj, a) for a in names)
+
+
+def as_root_path(
+    path: object,
+    root_joint: str | None = None,
+    problem: object | None = None,
+    options: RootPathOptions | None = None,
+) -> tuple[object, float | None]:
+    """The planner-style path to follow, and the initial heading to keep (arrays given as
+    ``(x, y, θ)`` keep their θ unwrapped as given), after the input checks."""
     options = options if options is not None else RootPathOptions()
-    q = to_planar(xyt)
-    out = [xyt[:1]]
-    for i in range(xyt.shape[0] - 1):
-        d = xyt[i + 1] - xyt[i]
-        length = float(np.hypot(np.hypot(d[0], d[1]), options.rotation_radius * d[2]))
-        if length < 1e-9:
-            continue
-        k = max(1, int(np.ceil(length / options.resolution)))
-        s = np.arange(1, k + 1) / k
-        seg = np.array([pin.interpolate(_PLANAR, q[i], q[i + 1], float(u)) for u in s])
-        sx = from_planar(seg)
-        sx[:, 2] = xyt[i, 2] + d[2] * s  # geodesic rotation is linear in u; keep θ unwrapped
-        out.append(sx)
-    return np.concatenate(out, axis=0)
-
-
-def smooth(dense: np.ndarray, sigma: float, resolution: float) -> np.ndarray:
-    """Gaussian smoothing of densified waypoints ``(x, y, θ)`` along the path (standard
-    deviation ``sigma`` m, samples ``resolution`` m apart). The ends are padded by point
-    reflection, which keeps them in place and leaves straight lines unchanged."""
-    if sigma <= 0 or dense.shape[0] < 3:
-        return dense
-    h = max(1, int(round(sigma / resolution)))
-    k = np.arange(-3 * h, 3 * h + 1)
-    kernel = np.exp(-0.5 * (k / h) ** 2)
-    kernel /= kernel.sum()
-    pad = min(3 * h, dense.shape[0] - 1)
-    head = 2 * dense[0] - dense[pad:0:-1]
-    tail = 2 * dense[-1] - dense[-2 : -pad - 2 : -1]
-    ext = np.concatenate([head, dense, tail], axis=0)
-    if pad < 3 * h:
-        ext = np.concatenate(
-            [np.repeat(ext[:1], 3 * h - pad, 0), ext, np.repeat(ext[-1:], 3 * h - pad, 0)], 0
+    space = getattr(problem, "space", None)
+    if root_joint is None and problem is not None:
+        root_joint = getattr(problem, "root_joint", None)
+    xyt = root_path_xytheta(path, root_joint=root_joint, options=options)
+    if _is_path(path):
+        nq = path.space.nq
+        if space is not None and space.nq != nq:
+            raise RootPathError(
+                f"root path has nq {nq} but the problem's space has nq {space.nq}: not its path"
+            )
+        if nq not in (2, 4):
+            raise RootPathError(f"root path space has nq {nq}: not a walking root (nq 4 or 2)")
+        return path, None
+    arr = _waypoints(path)
+    nq = arr.shape[1]
+    kind = "translation2d" if nq == 2 else "planar"
+    if space is None:
+        space = root_space(kind, options.rotation_radius)
+    elif space.nq != (2 if kind == "translation2d" else 4):
+        raise RootPathError(
+            f"root path has {nq} coordinates per waypoint but the problem's space has nq {space.nq}"
         )
-    out = np.stack([np.convolve(ext[:, j], kernel, mode="valid") for j in range(3)], axis=-1)
-    out[0], out[-1] = dense[0], dense[-1]
+    if nq == 3:
+        waypoints = space.integrates(np.repeat(space.neutral()[None], len(xyt), 0), xyt)
+        return Path(space, waypoints), float(xyt[0, 2])
+    return Path(space, arr), None
+
+
+# -- free space -----------------------------------------------------------------------------
+
+
+def first_collision(problem: object, configurations: np.ndarray, step: float) -> int | None:
+    """Index of the first sample of a curve that is not collision free, or ``None``.
+
+    The one place where the walked root curve is checked against the scene (to be replaced
+    by the problem's margin-free certified validation of local paths). Samples are at most
+    ``step`` of robot-point displacement apart (:func:`point_displacements`), so each pose
+    between two samples is within ``step/2`` of one of them: checking them with a security
+    margin of ``step/2`` (1 mm at the default 2 mm) — instead of the problem's margin, tied to
+    its edge resolution — certifies the whole curve collision free.
+    """
+    checker = CollisionChecker(
+        problem.space, problem.geometry_model, 0.5 * step, problem.checker.n_threads
+    )
+    hits = checker.collisions(np.atleast_2d(configurations))
+    bad = np.flatnonzero(hits)
+    return int(bad[0]) if bad.size else None
+
+
+def collision_detail(problem: object, q: np.ndarray, step: float) -> str:
+    """What makes ``q`` fail :func:`first_collision`: the colliding pairs or the clearance."""
+    checker = CollisionChecker(problem.space, problem.geometry_model, 0.0, 1)
+    pairs = checker.colliding_pairs(q)
+    if pairs:
+        return "; ".join(f"{a} collides with {b}" for a, b in pairs[:3])
+    c = checker.clearance(q)
+    return (
+        f"{c.robot_geometry} is {c.distance * 1000:.2f} mm from {c.obstacle_geometry}, within "
+        f"the {0.5 * step * 1000:.1f} mm check margin"
+    )
+
+
+def point_displacements(coords: np.ndarray, radius: float) -> np.ndarray:
+    """Bound on the displacement of any robot point between consecutive root poses
+    ``(x, y, θ)`` (or ``(x, y)``): ``|Δp| + radius·|Δθ|``, ``radius`` the robot's horizontal
+    radius about its root."""
+    d = np.diff(coords, axis=0)
+    out = np.linalg.norm(d[:, :2], axis=1)
+    if coords.shape[1] > 2:
+        out = out + radius * np.abs(d[:, 2])
     return out
+
+
+def robot_radius(problem: object) -> float:
+    """Horizontal radius (m) of the problem's robot about its root joint."""
+    return float(getattr(problem, "radius", 0.0))
+
+
+# -- pieces ---------------------------------------------------------------------------------
+
+
+class RootPiece(ABC):
+    """A piece ``σ ∈ [0, length]`` of the root curve."""
+
+    kind: str = "piece"
+    length: float
+
+    @abstractmethod
+    def coordinates(self, sigma: np.ndarray, order: int = 0) -> np.ndarray:
+        """``(x, y, θ)`` (order 0) or its derivatives in σ at ``sigma``: ``(n, 3)``."""
+
+    @abstractmethod
+    def configurations(self, sigma: np.ndarray) -> np.ndarray:
+        """Root configurations in the path's space at ``sigma``: ``(n, nq)``."""
+
+    @abstractmethod
+    def path_parameter(self, sigma: np.ndarray) -> np.ndarray:
+        """The parameter of the planned path that ``sigma`` stands for."""
+
+    def samples(self, step: float, radius: float) -> tuple[np.ndarray, np.ndarray]:
+        """Parameters and coordinates at most ``step`` of robot-point displacement apart."""
+        return samples_by_displacement(self.coordinates, self.length, step, radius)
+
+
+def samples_by_displacement(
+    coordinates, length: float, step: float, radius: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Parameters ``σ ∈ [0, length]`` of a curve ``coordinates(σ) -> (n, 3 | 2)`` whose poses
+    are at most ``step`` of robot-point displacement apart (:func:`point_displacements`),
+    and the poses there."""
+    n = max(2, int(np.ceil(length / max(step, 1e-9))) + 1)
+    for _ in range(6):
+        sigma = np.linspace(0.0, length, n)
+        coords = coordinates(sigma)
+        worst = float(point_displacements(coords, radius).max(initial=0.0))
+        if worst <= step:
+            break
+        n = int(np.ceil(n * 1.1 * worst / step)) + 1
+    return sigma, coords
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return np.mod(a + np.pi, 2 * np.pi) - np.pi
+
+
+class PathSpan(RootPiece):
+    """The path between parameters ``a`` and ``b``, where its tangent is continuous.
+
+    ``theta0`` is the unwrapped heading at ``a``. Coordinates are read relative to knots
+    every ``knot_step`` of parameter (short enough that no rotation between a knot and a
+    point reaches π)."""
+
+    kind = "path"
+    knot_step = 0.05
+    fd_step = 1e-5
+
+    def __init__(self, path: object, a: float, b: float, theta0: float) -> None:
+        self.path, self.a, self.b = path, float(a), float(b)
+        self.length = self.b - self.a
+        self.space = path.space
+        self.translation = self.space.nq == 2
+        n = max(1, int(np.ceil(self.length / self.knot_step)))
+        self._knots = np.linspace(self.a, self.b, n + 1)[:-1]
+        self._knot_q = path.eval_many(self._knots)
+        q0 = self.space.neutral()
+        xy0 = self.space.difference(q0, self._knot_q[0])[:2]
+        steps = self.space.differences(self._knot_q[:-1], self._knot_q[1:])
+        xy = xy0 + np.vstack([np.zeros(2), np.cumsum(steps[:, :2], axis=0)])
+        if self.translation:
+            head = self._tangent_heading(self._knots)
+            theta = theta0 + np.concatenate([[0.0], np.cumsum(_wrap(np.diff(head)))])
+            theta[0] = theta0
+        else:
+            theta = theta0 + np.concatenate([[0.0], np.cumsum(steps[:, 2])])
+        self._knot_coords = np.column_stack([xy, theta])
+
+    @property
+    def start_heading(self) -> float:
+        return float(self._knot_coords[0, 2])
+
+    @property
+    def end_heading(self) -> float:
+        return float(self.coordinates(np.array([self.length]))[0, 2])
+
+    def _derivatives(self, s: np.ndarray) -> np.ndarray:
+        """``path.derivative`` at ``s`` taken inside ``[a, b]`` (one-sided at the ends)."""
+        eps = min(1e-9 * max(1.0, abs(self.b)), 0.25 * self.length)
+        s = np.clip(s, self.a + eps, self.b - eps)
+        return np.array([self.path.derivative(float(x)) for x in s]).reshape(len(s), -1)
+
+    def _tangent_heading(self, s: np.ndarray) -> np.ndarray:
+        d = self._derivatives(s)
+        return np.arctan2(d[:, 1], d[:, 0])
+
+    def _stencil(self, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Central finite-difference points around ``sigma``, moved inside ``[0, length]``."""
+        h = min(self.fd_step, 0.25 * self.length)
+        lo = np.clip(sigma - h, 0.0, self.length - 2 * h)
+        return lo, lo + 2 * h
+
+    def _fd(self, sigma: np.ndarray, order: int) -> np.ndarray:
+        lo, hi = self._stencil(sigma)
+        return (self.coordinates(hi, order) - self.coordinates(lo, order)) / (hi - lo)[:, None]
+
+    def coordinates(self, sigma: np.ndarray, order: int = 0) -> np.ndarray:
+        sigma = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
+        s = self.a + sigma
+        if order == 0:
+            k = np.clip(np.searchsorted(self._knots, s, side="right") - 1, 0, len(self._knots) - 1)
+            q = self.path.eval_many(s)
+            d = self.space.differences(self._knot_q[k], q)
+            out = self._knot_coords[k].copy()
+            out[:, :2] += d[:, :2]
+            if self.translation:
+                out[:, 2] += _wrap(self._tangent_heading(s) - out[:, 2])
+            else:
+                out[:, 2] += d[:, 2]
+            return out
+        if order == 1:
+            d = self._derivatives(s)
+            if not self.translation:
+                return d[:, :3]
+            dd = self._raw_second(sigma)
+            speed2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
+            omega = (d[:, 0] * dd[:, 1] - d[:, 1] * dd[:, 0]) / speed2
+            return np.column_stack([d, omega])
+        if order == 2:
+            return self._fd(sigma, 1)
+        raise ValueError(f"order {order} is not supported")
+
+    def _raw_second(self, sigma: np.ndarray) -> np.ndarray:
+        lo, hi = self._stencil(sigma)
+        d = self._derivatives(self.a + hi) - self._derivatives(self.a + lo)
+        return d / (hi - lo)[:, None]
+
+    def configurations(self, sigma: np.ndarray) -> np.ndarray:
+        sigma = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
+        return self.path.eval_many(self.a + sigma)
+
+    def path_parameter(self, sigma: np.ndarray) -> np.ndarray:
+        return self.a + np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
+
+
+def _bernstein(u: np.ndarray, degree: int, order: int) -> np.ndarray:
+    """Values (or derivatives of order ``order``) of the Bernstein polynomials: ``(n, d+1)``."""
+    n = degree - order
+    base = np.stack([comb(n, i) * (1 - u) ** (n - i) * u**i for i in range(n + 1)], axis=-1)
+    if order == 0:
+        return base
+    # d^k/du^k Σ b_i B_i = n!/(n-k)! Σ Δ^k b_i B_{i,n-k}: the forward-difference matrix.
+    diff = np.eye(degree + 1)
+    for _ in range(order):
+        diff = diff[1:] - diff[:-1]
+    scale = np.prod(np.arange(degree, degree - order, -1))
+    return scale * base @ diff
+
+
+class CornerBlend(RootPiece):
+    """A quintic Hermite curve replacing the path on ``[s_k − r, s_k + r]`` around a corner.
+
+    ``control`` holds the 6 control points in coordinates; ``corner_q`` and
+    ``corner_coords`` the corner configuration and its coordinates, from which the blend's
+    configurations are integrated (``q = corner_q ⊕ (p − p_corner)``)."""
+
+    kind = "blend"
+
+    def __init__(
+        self,
+        space: ConfigurationSpace,
+        corner_q: np.ndarray,
+        corner_coords: np.ndarray,
+        control: np.ndarray,
+        s0: float,
+        length: float,
+    ) -> None:
+        self.space, self.corner_q, self.corner_coords = space, corner_q, corner_coords
+        self.control, self.s0, self.length = control, float(s0), float(length)
+
+    @classmethod
+    def hermite(
+        cls,
+        space: ConfigurationSpace,
+        corner_q: np.ndarray,
+        corner_coords: np.ndarray,
+        start: tuple[np.ndarray, np.ndarray, np.ndarray],
+        end: tuple[np.ndarray, np.ndarray, np.ndarray],
+        s0: float,
+        length: float,
+    ) -> CornerBlend:
+        """The blend matching ``(p, p', p'')`` (derivatives in σ) at both ends."""
+        (p0, d0, a0), (p1, d1, a1) = start, end
+        h = length
+        control = np.array(
+            [
+                p0,
+                p0 + h * d0 / 5,
+                p0 + 2 * h * d0 / 5 + h * h * a0 / 20,
+                p1 - 2 * h * d1 / 5 + h * h * a1 / 20,
+                p1 - h * d1 / 5,
+                p1,
+            ]
+        )
+        return cls(space, corner_q, corner_coords, control, s0, length)
+
+    def coordinates(self, sigma: np.ndarray, order: int = 0) -> np.ndarray:
+        sigma = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
+        u = sigma / self.length
+        return _bernstein(u, 5, order) @ self.control / self.length**order
+
+    def configurations(self, sigma: np.ndarray) -> np.ndarray:
+        offset = self.coordinates(sigma) - self.corner_coords
+        if self.space.nq == 2:
+            offset = offset[:, :2]
+        return self.space.integrates(np.repeat(self.corner_q[None], len(offset), 0), offset)
+
+    def path_parameter(self, sigma: np.ndarray) -> np.ndarray:
+        return self.s0 + np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
+
+
+class TurnInPlace(RootPiece):
+    """A turn on the spot from heading ``theta0`` to ``theta1`` at configuration ``q``;
+    parameter length ``weight·|θ1 − θ0|``."""
+
+    kind = "turn"
+
+    def __init__(
+        self, q: np.ndarray, xy: np.ndarray, theta0: float, theta1: float, weight: float, s: float
+    ) -> None:
+        self.q, self.xy = np.asarray(q, dtype=float), np.asarray(xy, dtype=float)
+        self.theta0, self.theta1, self.s = float(theta0), float(theta1), float(s)
+        self.length = weight * abs(self.theta1 - self.theta0)
+
+    def coordinates(self, sigma: np.ndarray, order: int = 0) -> np.ndarray:
+        sigma = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
+        rate = (self.theta1 - self.theta0) / self.length
+        out = np.zeros((sigma.size, 3))
+        if order == 0:
+            out[:, :2] = self.xy
+            out[:, 2] = self.theta0 + rate * sigma
+        elif order == 1:
+            out[:, 2] = rate
+        return out
+
+    def configurations(self, sigma: np.ndarray) -> np.ndarray:
+        return np.repeat(self.q[None], np.atleast_1d(sigma).size, 0)
+
+    def path_parameter(self, sigma: np.ndarray) -> np.ndarray:
+        return np.full(np.atleast_1d(sigma).size, self.s)
+
+
+# -- the curve ------------------------------------------------------------------------------
+
+
+@dataclass
+class RootCurve:
+    """The root curve: sections of pieces (the character stops between sections)."""
+
+    path: object
+    sections: list[list[RootPiece]]
+    #: corners blended, corners where the character stops (incl. turns in place), and
+    #: blends refused because they collided at every radius tried
+    blends: int = 0
+    stops: int = 0
+    refused_blends: int = 0
+    resolution: float = 0.05
+
+    @property
+    def space(self) -> ConfigurationSpace:
+        return self.path.space
+
+    @property
+    def pieces(self) -> list[RootPiece]:
+        return [p for section in self.sections for p in section]
+
+    def display(self) -> np.ndarray:
+        """``(x, y, θ)`` every ``resolution`` of parameter along the curve (for drawing)."""
+        out = []
+        for piece in self.pieces:
+            n = max(1, int(np.ceil(piece.length / self.resolution)))
+            out.append(piece.coordinates(np.linspace(0.0, piece.length, n + 1)))
+        return np.concatenate(out)
+
+
+def _raw_tangent(path: object, s: float, before: bool) -> np.ndarray:
+    """``path.derivative`` just before or just after parameter ``s``."""
+    eps = 1e-9 * max(1.0, abs(s))
+    return np.asarray(path.derivative(s - eps if before else s + eps), dtype=float)
+
+
+def _is_corner(a: np.ndarray, b: np.ndarray, translation: bool) -> bool:
+    if translation:
+        a, b = a[:2], b[:2]
+    scale = max(float(np.linalg.norm(a)), float(np.linalg.norm(b)), 1e-12)
+    return float(np.linalg.norm(a / scale - b / scale)) > 1e-4
+
+
+def _spans(path: object, theta0: float | None) -> list[PathSpan]:
+    """The path cut at its corners into spans with a continuous tangent, θ chained across
+    them (for a ``translation2d`` root, a span starts with its own tangent's heading)."""
+    knots = np.asarray(path.cumulative, dtype=float)
+    knots = knots[np.concatenate([[True], np.diff(knots) > 1e-9])]
+    if knots[-1] - knots[0] <= 1e-9:
+        raise RootPathError("root path has zero length: all configurations are equal")
+    translation = path.space.nq == 2
+    cuts = [knots[0]]
+    for s in knots[1:-1]:
+        if _is_corner(_raw_tangent(path, s, True), _raw_tangent(path, s, False), translation):
+            cuts.append(s)
+    cuts.append(knots[-1])
+    spans: list[PathSpan] = []
+    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        if translation:
+            d = _raw_tangent(path, a, False)
+            head = float(np.arctan2(d[1], d[0]))
+            if spans:
+                end = spans[-1].end_heading
+                theta = end + float(_wrap(np.array([head - end]))[0])
+            else:
+                theta = head if theta0 is None else theta0
+        elif spans:
+            theta = spans[-1].end_heading
+        elif theta0 is not None:
+            theta = theta0
+        else:
+            q = path.eval_many(np.array([a]))[0]
+            theta = float(path.space.difference(path.space.neutral(), q)[2])
+        spans.append(PathSpan(path, a, b, theta))
+    return spans
+
+
+def _try_blend(
+    span_in: PathSpan,
+    span_out: PathSpan,
+    radius: float,
+    options: BlendOptions,
+    problem: object | None,
+) -> tuple[CornerBlend | None, bool]:
+    """A validated blend at the corner between two spans, or ``None``; the flag says whether
+    a blend was refused for colliding."""
+    space = span_in.space
+    s_k = span_in.b
+    r = radius
+    collided = False
+    for _ in range(options.attempts + 1):
+        if r <= 1e-6:
+            break
+        a = np.array([span_in.length - r])
+        b = np.array([r])
+        start = tuple(span_in.coordinates(a, k)[0] for k in range(3))
+        end = tuple(span_out.coordinates(b, k)[0] for k in range(3))
+        corner_q = span_in.configurations(np.array([span_in.length]))[0]
+        corner = span_in.coordinates(np.array([span_in.length]))[0]
+        blend = CornerBlend.hermite(space, corner_q, corner, start, end, s_k - r, 2 * r)
+        u = np.linspace(0.0, blend.length, 65)
+        speed = np.linalg.norm(blend.coordinates(u, 1), axis=1)
+        ref = min(np.linalg.norm(start[1]), np.linalg.norm(end[1]))
+        if speed.min() < options.min_speed_ratio * ref:
+            return None, collided
+        planned = np.where(
+            u <= r,
+            span_in.coordinates(span_in.length - r + np.minimum(u, r))[:, 2],
+            span_out.coordinates(np.maximum(u - r, 0.0))[:, 2],
+        )
+        deviation = float(np.abs(blend.coordinates(u)[:, 2] - planned).max())
+        if deviation > options.max_heading_deviation:
+            r *= 0.95 * options.max_heading_deviation / deviation
+            continue
+        if problem is None:
+            return blend, collided
+        sigma, _ = blend.samples(options.check_step, robot_radius(problem))
+        if first_collision(problem, blend.configurations(sigma), options.check_step) is None:
+            return blend, collided
+        collided = True
+        r *= 0.5
+    return None, collided
+
+
+def _turn(before: PathSpan, after: PathSpan, weight: float) -> TurnInPlace:
+    end = before.coordinates(np.array([before.length]))[0]
+    q = before.configurations(np.array([before.length]))[0]
+    return TurnInPlace(q, end[:2], end[2], after.start_heading, weight, before.b)
+
+
+def build_root_curve(
+    path: object,
+    root_joint: str | None = None,
+    problem: object | None = None,
+    options: RootPathOptions | None = None,
+) -> RootCurve:
+    """The curve the character walks along ``path`` (see the module docstring).
+
+    With a ``problem``, blends are checked against its scene (:func:`first_collision`);
+    without one there is no scene to leave and blends are only bounded in heading.
+    """
+    options = options if options is not None else RootPathOptions()
+    path, theta0 = as_root_path(path, root_joint, problem, options)
+    spans = _spans(path, theta0)
+    translation = path.space.nq == 2
+    bopt = options.blend
+    curve = RootCurve(path, [], resolution=options.resolution)
+    section: list[RootPiece] = []
+    cut_start = 0.0  # part of the current span taken by the blend at its start
+    for i, span in enumerate(spans):
+        nxt = spans[i + 1] if i + 1 < len(spans) else None
+        blend = None
+        if nxt is not None and not translation and bopt.enabled:
+            r = min(bopt.radius, 0.5 * span.length, 0.5 * nxt.length)
+            blend, collided = _try_blend(span, nxt, r, bopt, problem)
+            curve.refused_blends += int(collided and blend is None)
+        end_cut = 0.5 * blend.length if blend is not None else 0.0
+        piece = _trimmed(span, cut_start, end_cut)
+        if piece is not None:
+            section.append(piece)
+        if blend is not None:
+            section.append(blend)
+            curve.blends += 1
+            cut_start = end_cut
+            continue
+        cut_start = 0.0
+        if section:
+            curve.sections.append(section)
+        section = []
+        if nxt is not None:
+            curve.stops += 1
+            if translation:
+                turn = _turn(span, nxt, options.rotation_radius)
+                if turn.length > 1e-9:
+                    curve.sections.append([turn])
+    if section:
+        curve.sections.append(section)
+    log.info(
+        "root curve: %d corner(s) blended, %d stop(s), %d blend(s) refused as colliding",
+        curve.blends,
+        curve.stops,
+        curve.refused_blends,
+    )
+    return curve
+
+
+def _trimmed(span: PathSpan, head: float, tail: float) -> PathSpan | None:
+    """The span without its first ``head`` and last ``tail`` of parameter."""
+    a, b = span.a + head, span.b - tail
+    if b - a <= 1e-9:
+        return None
+    th = float(span.coordinates(np.array([head]))[0, 2])
+    return PathSpan(span.path, a, b, th)
+
+
+def refuse_collisions(
+    problem: object, configurations: np.ndarray, step: float, where: Callable[[int], str]
+) -> None:
+    """Raise :class:`RootPathError` at the first of ``configurations`` (samples of a curve,
+    see :func:`first_collision`) that is not collision free; ``where(i)`` names sample ``i``."""
+    bad = first_collision(problem, configurations, step)
+    if bad is not None:
+        q = configurations[bad]
+        raise RootPathError(
+            f"{_name(problem)}{where(bad)}, configuration {np.round(q, 6).tolist()}, is not "
+            f"collision free: {collision_detail(problem, q, step)}"
+        )
+
+
+def check_root_path(
+    path: object,
+    problem: object,
+    root_joint: str | None = None,
+    options: RootPathOptions | None = None,
+) -> None:
+    """Refuse a root path that is not collision free in ``problem``'s scene.
+
+    The waypoints, then the path between them (through its own ``eval_many``), are checked
+    with :func:`first_collision` at ``options.blend.check_step``; the error names the first
+    colliding waypoint (or the waypoints around the first colliding sample), its
+    configuration and the colliding pair."""
+    options = options if options is not None else RootPathOptions()
+    step = options.blend.check_step
+    path, _ = as_root_path(path, root_joint, problem, options)
+    waypoints = np.asarray(path.waypoints, dtype=float)
+    n = len(waypoints)
+    refuse_collisions(problem, waypoints, step, lambda i: f"root path waypoint {i} (of {n})")
+    knots = np.asarray(path.cumulative, dtype=float)
+    radius = robot_radius(problem)
+    samples, owner = [], []
+    for i in range(len(knots) - 1):
+        if knots[i + 1] - knots[i] <= 1e-9:
+            continue
+        span = PathSpan(path, knots[i], knots[i + 1], 0.0)
+        sigma, _ = span.samples(step, radius)
+        samples.append(span.configurations(sigma))
+        owner.append(np.full(len(sigma), i))
+    if samples:
+        segment = np.concatenate(owner)
+        refuse_collisions(
+            problem,
+            np.concatenate(samples),
+            step,
+            lambda i: f"root path between waypoints {segment[i]} and {segment[i] + 1} (of {n})",
+        )
+
+
+def _name(problem: object) -> str:
+    name = getattr(problem, "name", None)
+    return f"{name}: " if name else ""

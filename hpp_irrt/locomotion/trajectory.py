@@ -1,8 +1,13 @@
 """PATH_TO_TRAJ: time-optimal root trajectories under body-frame gait limits (TOPPRA).
 
-The geometric path is ``p(s) = (x(s), y(s), θ(s))``, a cubic spline through the densified
-root path parametrised by its length ``ds² = dx² + dy² + (r·dθ)²`` (m). Along a time law
-``s(t)`` with ``ṡ ≥ 0``, the body-frame controls are
+The geometric path is the root curve ``p(s) = (x(s), y(s), θ(s))`` of
+:mod:`hpp_irrt.locomotion.root_path` over its own parameter ``s``: the planned path itself,
+evaluated by its own ``eval_many`` / ``derivative`` (the planner's geodesic, θ included),
+with validated corner blends. The trajectory is that curve composed with a time law: it
+never leaves it. The curve is cut into *sections* where the character must stop (corners
+that could not be blended, turns in place); TOPPRA times each section from rest to rest and
+the sections follow one another. Along a time law ``s(t)`` with ``ṡ ≥ 0``, the body-frame
+controls are
 
 ``(v, ω, v_l) = ṡ·g(s)``, ``g = (cos θ·x' + sin θ·y',  θ',  −sin θ·x' + cos θ·y')``
 
@@ -20,9 +25,11 @@ with no approximation by world-axis boxes:
 * accelerations ``|d/dt (v, ω, v_l)| ≤ (a_v, a_ω, a_l)`` are canonical linear constraints
   ``a·u + b·x ∈ [−a_max, a_max]`` with ``a = g``, ``b = g'`` (:class:`BodyAccelerationConstraint`).
 
-TOPPRA enforces them at its grid points; limits are scaled by ``TrajectoryOptions.safety``
-so that the trajectory between grid points stays within the nominal limits. The
-trajectory starts and ends at rest (``ṡ = 0``).
+TOPPRA enforces them at its grid points (every piece of the curve gets its own, its ends
+included); limits are scaled by ``TrajectoryOptions.safety`` so that the trajectory between
+grid points stays within the nominal limits. The trajectory starts and ends at rest
+(``ṡ = 0``); between grid points the path acceleration ``s̈`` is constant (TOPPRA's
+``ParametrizeConstAccel``).
 """
 
 from __future__ import annotations
@@ -39,7 +46,7 @@ from toppra.constraint import DiscretizationType
 from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 
 from .errors import RootPathError, TrajectoryError
-from .root_path import RootPathOptions, densify, root_path_xytheta, smooth
+from .root_path import RootCurve, RootPathOptions, RootPiece, build_root_curve, root_space
 
 log = logging.getLogger(__name__)
 
@@ -78,13 +85,14 @@ class LocomotionLimits:
 
 @dataclass(frozen=True)
 class TrajectoryOptions:
-    """TOPPRA settings: ``safety`` scales every limit (grid-point enforcement), grid points
-    every ``grid_spacing`` metres of path length (at least ``min_gridpoints``), and the root
-    path checks/resampling."""
+    """TOPPRA settings: ``safety`` scales every limit (grid-point enforcement); grid points
+    every ``grid_spacing`` of curve parameter, at least ``piece_gridpoints`` intervals per
+    piece and ``min_gridpoints`` per section; ``path``: the root curve's checks and blends."""
 
     safety: float = 0.97
     grid_spacing: float = 0.02
-    min_gridpoints: int = 100
+    piece_gridpoints: int = 12
+    min_gridpoints: int = 40
     path: RootPathOptions = field(default_factory=RootPathOptions)
 
 
@@ -148,19 +156,158 @@ class BodyAccelerationConstraint(toppra.constraint.LinearConstraint):
         )
 
 
+class SectionPath(toppra.interpolator.AbstractGeometricPath):
+    """A section of the root curve as TOPPRA's geometric path: its pieces end to end."""
+
+    def __init__(self, pieces: list[RootPiece]) -> None:
+        if not pieces:
+            raise ValueError("a section needs at least one piece")
+        self.pieces = pieces
+        self.offsets = np.concatenate([[0.0], np.cumsum([p.length for p in pieces])])
+
+    @property
+    def length(self) -> float:
+        return float(self.offsets[-1])
+
+    @property
+    def dof(self) -> int:
+        return 3
+
+    @property
+    def path_interval(self) -> np.ndarray:
+        return np.array([0.0, self.length])
+
+    def _dispatch(self, s: np.ndarray, method: str, *args) -> np.ndarray:
+        s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length)
+        k = np.clip(np.searchsorted(self.offsets, s, side="right") - 1, 0, len(self.pieces) - 1)
+        parts = {}
+        for i in np.unique(k):
+            mask = k == i
+            parts[i] = (mask, getattr(self.pieces[i], method)(s[mask] - self.offsets[i], *args))
+        first = next(iter(parts.values()))[1]
+        out = np.empty((s.size, *first.shape[1:]))
+        for mask, values in parts.values():
+            out[mask] = values
+        return out
+
+    def __call__(self, path_positions, order: int = 0) -> np.ndarray:
+        scalar = np.isscalar(path_positions)
+        out = self._dispatch(path_positions, "coordinates", order)
+        return out[0] if scalar else out
+
+    def configurations(self, s: np.ndarray) -> np.ndarray:
+        return self._dispatch(s, "configurations")
+
+    def path_parameter(self, s: np.ndarray) -> np.ndarray:
+        return self._dispatch(s, "path_parameter")
+
+    def gridpoints(self, options: TrajectoryOptions) -> np.ndarray:
+        """Grid points: every piece's ends, ``grid_spacing`` apart inside (at least
+        ``piece_gridpoints`` intervals per piece), refined to ``min_gridpoints``."""
+        per = [
+            max(options.piece_gridpoints, int(np.ceil(p.length / options.grid_spacing)))
+            for p in self.pieces
+        ]
+        scale = max(1.0, options.min_gridpoints / sum(per))
+        grid = [np.zeros(1)]
+        for piece, off, n in zip(self.pieces, self.offsets[:-1], per, strict=True):
+            m = int(np.ceil(n * scale))
+            grid.append(off + np.linspace(0.0, piece.length, m + 1)[1:])
+        return np.concatenate(grid)
+
+
+@dataclass(frozen=True)
+class TimeLaw:
+    """``s(t)`` through grid points ``s_i`` reached at path speeds ``ṡ_i``, with constant
+    ``s̈`` between grid points (TOPPRA's ``ParametrizeConstAccel``)."""
+
+    s: np.ndarray
+    sd: np.ndarray
+
+    def __post_init__(self) -> None:
+        ds = np.diff(self.s)
+        mean = self.sd[:-1] + self.sd[1:]
+        if np.any(mean <= 0):
+            i = int(np.flatnonzero(mean <= 0)[0])
+            raise TrajectoryError(
+                f"TOPPRA stopped the root inside the path (at s = {self.s[i]:.3f}): no motion"
+            )
+        dt = 2.0 * ds / mean
+        object.__setattr__(self, "t", np.concatenate([[0.0], np.cumsum(dt)]))
+        object.__setattr__(self, "sdd", (self.sd[1:] ** 2 - self.sd[:-1] ** 2) / (2.0 * ds))
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1])
+
+    def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(s, ṡ, s̈)`` at times ``t`` (clipped to the law's interval)."""
+        t = np.clip(t, 0.0, self.duration)
+        i = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.sdd) - 1)
+        dt = t - self.t[i]
+        u = self.sdd[i]
+        sd = np.maximum(self.sd[i] + u * dt, 0.0)
+        s = np.clip(self.s[i] + self.sd[i] * dt + 0.5 * u * dt * dt, self.s[0], self.s[-1])
+        return s, sd, u
+
+
+@dataclass(frozen=True)
+class TimedSection:
+    """A section of the root curve and its time law, starting at time ``start``."""
+
+    path: SectionPath
+    law: TimeLaw
+    start: float
+
+    @property
+    def duration(self) -> float:
+        return self.law.duration
+
+    def evaluate(self, t: np.ndarray, order: int) -> np.ndarray:
+        s, sd, sdd = self.law(t)
+        if order == 0:
+            return self.path(s)
+        if order == 1:
+            return self.path(s, 1) * sd[:, None]
+        if order == 2:
+            return self.path(s, 2) * (sd**2)[:, None] + self.path(s, 1) * sdd[:, None]
+        raise ValueError(f"order {order} is not supported")
+
+
+@dataclass(frozen=True)
+class _SplineSection:
+    """Timed poses interpolated by a clamped cubic spline in time (no geometric path)."""
+
+    spline: toppra.SplineInterpolator
+    duration: float
+    start: float = 0.0
+
+    def evaluate(self, t: np.ndarray, order: int) -> np.ndarray:
+        return np.asarray(self.spline(t, order)).reshape(np.size(t), 3)
+
+
 class RootTrajectory:
     """A timed root motion ``t ↦ (x, y, θ)`` (θ unwrapped) starting and ending at rest.
 
     ``__call__(t, order)`` evaluates the pose (order 0) or its time derivatives;
     :meth:`controls` gives ``(v, ω, v_l)`` in the body frame and :meth:`control_rates` their
-    time derivatives.
+    time derivatives. Made by :func:`path_to_trajectory`, it is the root curve composed with
+    TOPPRA's time laws: :meth:`configurations` gives the root configurations in the planned
+    path's space and :meth:`path_parameter` the planned path's parameter at each time.
     """
 
-    def __init__(self, timed, duration: float, waypoints: np.ndarray | None = None) -> None:
-        self._timed = timed
-        self.duration = float(duration)
-        #: The densified geometric path ``(x, y, θ)`` the trajectory follows.
-        self.waypoints = waypoints
+    def __init__(
+        self,
+        sections: list[TimedSection] | list[_SplineSection],
+        curve: RootCurve | None = None,
+        waypoints: np.ndarray | None = None,
+    ) -> None:
+        self.sections = sections
+        self.curve = curve
+        self._starts = np.array([s.start for s in sections])
+        self.duration = float(sections[-1].start + sections[-1].duration)
+        #: The geometric path ``(x, y, θ)`` the trajectory follows, densely (for drawing).
+        self.waypoints = waypoints if waypoints is not None or curve is None else curve.display()
         self.compute_time = 0.0
 
     @classmethod
@@ -180,11 +327,50 @@ class RootTrajectory:
         if np.any(np.diff(times) <= 0):
             raise RootPathError("times of a timed root trajectory must increase strictly")
         spline = toppra.SplineInterpolator(times - times[0], poses, bc_type="clamped")
-        return cls(spline, times[-1] - times[0], poses)
+        return cls([_SplineSection(spline, float(times[-1] - times[0]))], waypoints=poses)
+
+    def _locate(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, self.duration)
+        k = np.clip(np.searchsorted(self._starts, t, side="right") - 1, 0, len(self.sections) - 1)
+        return t, k
 
     def __call__(self, t: np.ndarray | float, order: int = 0) -> np.ndarray:
-        t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, self.duration)
-        return np.asarray(self._timed(t, order)).reshape(t.size, 3)
+        t, k = self._locate(t)
+        out = np.empty((t.size, 3))
+        for i in np.unique(k):
+            mask = k == i
+            section = self.sections[i]
+            out[mask] = section.evaluate(t[mask] - section.start, order)
+        return out
+
+    def _on_curve(self, t: np.ndarray | float, method: str) -> np.ndarray:
+        if self.curve is None:
+            raise ValueError("this trajectory was made from timed samples: it has no root curve")
+        t, k = self._locate(t)
+        parts = {}
+        for i in np.unique(k):
+            mask = k == i
+            section = self.sections[i]
+            s = section.law(t[mask] - section.start)[0]
+            parts[i] = (mask, getattr(section.path, method)(s))
+        first = next(iter(parts.values()))[1]
+        out = np.empty((t.size, *first.shape[1:]))
+        for mask, values in parts.values():
+            out[mask] = values
+        return out
+
+    def configurations(self, t: np.ndarray | float) -> np.ndarray:
+        """Root configurations at times ``t`` in the planned path's space: ``(n, nq)``."""
+        if self.curve is None:
+            space = root_space("planar", 1.0)
+            xyt = self(t)
+            return space.integrates(np.repeat(space.neutral()[None], len(xyt), 0), xyt)
+        return self._on_curve(t, "configurations")
+
+    def path_parameter(self, t: np.ndarray | float) -> np.ndarray:
+        """The planned path's parameter that the root stands for at times ``t`` (on a blend:
+        the parameter it replaces, linearly; on a turn in place: the corner's)."""
+        return self._on_curve(t, "path_parameter")
 
     def controls(self, t: np.ndarray | float) -> np.ndarray:
         """Body-frame ``(v, ω, v_l)`` at times ``t``: ``(n, 3)``."""
@@ -211,11 +397,24 @@ class RootTrajectory:
         )
 
 
-def path_length_parameter(xyt: np.ndarray, rotation_radius: float) -> np.ndarray:
-    """Cumulative path length ``s`` of waypoints ``(x, y, θ)`` (m)."""
-    d = np.diff(xyt, axis=0)
-    ds = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2 + (rotation_radius * d[:, 2]) ** 2)
-    return np.concatenate([[0.0], np.cumsum(ds)])
+def _time_section(
+    path: SectionPath, limits: LocomotionLimits, options: TrajectoryOptions
+) -> TimeLaw:
+    grid = path.gridpoints(options)
+    scaled = limits.scaled(options.safety)
+    instance = toppra.algorithm.TOPPRA(
+        [BodyVelocityConstraint(scaled), BodyAccelerationConstraint(scaled)],
+        path,
+        gridpoints=grid,
+        solver_wrapper="seidel",
+    )
+    _, sd, _ = instance.compute_parameterization(0.0, 0.0)
+    if sd is None or not np.isfinite(sd).all():
+        raise TrajectoryError(
+            f"TOPPRA found no time parametrisation of a {path.length:.2f} m section of the "
+            f"root path under {limits}"
+        )
+    return TimeLaw(grid, np.maximum(np.asarray(sd, dtype=float), 0.0))
 
 
 def path_to_trajectory(
@@ -223,47 +422,36 @@ def path_to_trajectory(
     limits: LocomotionLimits | None = None,
     options: TrajectoryOptions | None = None,
     root_joint: str | None = None,
+    problem: object | None = None,
 ) -> RootTrajectory:
     """PATH_TO_TRAJ: the time-optimal trajectory along a root path under body-frame limits.
 
-    ``path`` is anything :func:`hpp_irrt.locomotion.root_path.root_path_xytheta` accepts
-    (a ``Path`` with ``.waypoints``, ``(N, 4)`` planar configurations, ``(N, 3)``
-    ``(x, y, θ)``). Raises :class:`RootPathError` on a bad path and
-    :class:`TrajectoryError` when TOPPRA finds no parametrisation.
+    ``path`` is a planner's ``Path``, anything with ``.waypoints``, ``(N, 4)`` planar
+    configurations, ``(N, 3)`` ``(x, y, θ)`` or ``(N, 2)`` positions (see
+    :mod:`hpp_irrt.locomotion.root_path`). With ``problem``, corner blends are checked
+    against its scene and arrays are joined by its space's geodesics. Raises
+    :class:`RootPathError` on a bad path and :class:`TrajectoryError` when TOPPRA finds no
+    parametrisation.
     """
     limits = limits if limits is not None else LocomotionLimits()
     options = options if options is not None else TrajectoryOptions()
     start = time.perf_counter()
-    xyt = root_path_xytheta(path, root_joint=root_joint, options=options.path)
-    dense = smooth(densify(xyt, options.path), options.path.smoothing, options.path.resolution)
-    s = path_length_parameter(dense, options.path.rotation_radius)
-    keep = np.concatenate([[True], np.diff(s) > 1e-9])
-    dense, s = dense[keep], s[keep]
-    if dense.shape[0] < 2:
-        raise RootPathError("root path has zero length")
-    spline = toppra.SplineInterpolator(s, dense)
-    n_grid = max(options.min_gridpoints, int(np.ceil(s[-1] / options.grid_spacing)) + 1)
-    grid = np.linspace(0.0, s[-1], n_grid)
-    scaled = limits.scaled(options.safety)
-    instance = toppra.algorithm.TOPPRA(
-        [BodyVelocityConstraint(scaled), BodyAccelerationConstraint(scaled)],
-        spline,
-        gridpoints=grid,
-        parametrizer="ParametrizeConstAccel",
-        solver_wrapper="seidel",
-    )
-    timed = instance.compute_trajectory(0.0, 0.0)
-    if timed is None:
-        raise TrajectoryError(
-            f"TOPPRA found no time parametrisation of the root path ({s[-1]:.2f} m) under {limits}"
-        )
-    traj = RootTrajectory(timed, timed.duration, dense)
+    curve = build_root_curve(path, root_joint=root_joint, problem=problem, options=options.path)
+    sections: list[TimedSection] = []
+    t0 = 0.0
+    for pieces in curve.sections:
+        section = SectionPath(pieces)
+        law = _time_section(section, limits, options)
+        sections.append(TimedSection(section, law, t0))
+        t0 += law.duration
+    traj = RootTrajectory(sections, curve)
     traj.compute_time = time.perf_counter() - start
     log.info(
-        "PATH_TO_TRAJ: %.2f m of path -> %.2f s of motion (%d grid points, %.1f ms)",
-        s[-1],
+        "PATH_TO_TRAJ: %.2f of path, %d section(s), %d blend(s) -> %.2f s of motion (%.1f ms)",
+        sum(s.path.length for s in sections),
+        len(sections),
+        curve.blends,
         traj.duration,
-        n_grid,
         1e3 * traj.compute_time,
     )
     return traj

@@ -11,7 +11,7 @@ import pytest
 
 from hpp_irrt.locomotion import RootTrajectory, stance_slip
 from hpp_irrt.locomotion.metrics import sole_points, stance_heights
-from hpp_irrt.locomotion.root_path import densify, integrate_twist, root_path_xytheta
+from hpp_irrt.locomotion.root_path import integrate_twist, root_path_xytheta
 
 WALKS = ["straight", "turning", "side-step", "spot-turn"]
 
@@ -150,7 +150,8 @@ def test_starts_and_stops_standing(walks, library, human):
 @pytest.mark.parametrize("walk", WALKS)
 def test_root_stays_on_the_path(walks, reference_paths, walk):
     anim = walks[walk]
-    dense = densify(root_path_xytheta(reference_paths[walk]))[:, :2]
+    # Straight geodesics of R² × SO(2) between waypoints: the waypoints' polyline in (x, y).
+    dense = root_path_xytheta(reference_paths[walk])[:, :2]
     assert distance_to_polyline(anim.root[:, :2], dense).max() < 0.01
     pelvis = anim.configurations[:, :2]
     assert distance_to_polyline(pelvis, dense).max() < 0.08  # sway and pelvis offsets only

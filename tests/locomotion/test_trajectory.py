@@ -1,5 +1,6 @@
-"""PATH_TO_TRAJ: body-frame limits checked densely, path following, rest at both ends, and
-bad root paths."""
+"""PATH_TO_TRAJ: body-frame limits checked densely, the planned path followed exactly (θ
+included), rest at both ends, stops and turns in place at corners, smooth multi-piece paths
+walked without stopping, and bad root paths."""
 
 from __future__ import annotations
 
@@ -12,7 +13,15 @@ from hpp_irrt.locomotion import (
     RootTrajectory,
     path_to_trajectory,
 )
-from hpp_irrt.locomotion.root_path import densify, root_path_xytheta, to_planar
+from hpp_irrt.locomotion.root_path import (
+    BlendOptions,
+    RootPathOptions,
+    as_root_path,
+    root_path_xytheta,
+    root_space,
+    to_planar,
+)
+from hpp_irrt.locomotion.trajectory import TrajectoryOptions
 
 LIMITS = LocomotionLimits()
 
@@ -69,17 +78,99 @@ def test_starts_and_ends_at_rest_and_is_time_optimal():
     assert v.max() > 0.95 * LIMITS.forward_speed
 
 
+def planned_heading_error(traj: RootTrajectory, path, t: np.ndarray) -> np.ndarray:
+    """|θ(t) − θ_planned| (rad) at the planned path's parameter the trajectory stands for."""
+    q = traj.configurations(t)
+    planned = path.eval_many(traj.path_parameter(t))
+    return np.abs(path.space.differences(planned, q)[:, 2])
+
+
 def test_follows_the_path():
-    path = s_curve()
-    traj = path_to_trajectory(path, LIMITS)
+    xyt = s_curve()
+    path, _ = as_root_path(xyt)
+    traj = path_to_trajectory(xyt, LIMITS)
     t = np.linspace(0.0, traj.duration, 2000)
     poses = traj(t)
-    dense = densify(root_path_xytheta(path))
-    assert distance_to_polyline(poses[:, :2], dense[:, :2]).max() < 0.01
-    assert np.allclose(poses[0], path[0], atol=1e-6) and np.allclose(poses[-1], path[-1], atol=1e-6)
-    # Heading: at each pose, close to the heading of the nearest dense waypoint.
-    k = np.argmin(np.linalg.norm(poses[:, None, :2] - dense[None, :, :2], axis=2), axis=1)
-    assert np.abs(poses[:, 2] - dense[k, 2]).max() < 0.05
+    assert distance_to_polyline(poses[:, :2], xyt[:, :2]).max() < 0.01
+    assert np.allclose(poses[0], xyt[0], atol=1e-9) and np.allclose(poses[-1], xyt[-1], atol=1e-9)
+    assert planned_heading_error(traj, path, t).max() < np.radians(1.0)
+    # Away from the corner blends, the root is exactly the planned path (through eval_many).
+    kinds = {p.kind for p in traj.curve.pieces}
+    assert kinds == {"path", "blend"}
+    q = traj.configurations(t)
+    planned = path.eval_many(traj.path_parameter(t))
+    gap = np.linalg.norm(path.space.differences(planned, q), axis=1)
+    assert (gap < 1e-9).any() and gap.max() < 0.01  # blends: a few mm from the plan at most
+
+
+def test_without_blends_the_trajectory_is_the_path_and_stops_at_corners():
+    xyt = np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [2.0, 2.0, 0.8], [4.0, 2.0, 0.8]])
+    opts = TrajectoryOptions(path=RootPathOptions(blend=BlendOptions(enabled=False)))
+    path, _ = as_root_path(xyt)
+    traj = path_to_trajectory(xyt, LIMITS, opts)
+    assert len(traj.sections) == 3 and traj.curve.stops == 2 and traj.curve.blends == 0
+    t = np.linspace(0.0, traj.duration, 3000)
+    q = traj.configurations(t)
+    s = traj.path_parameter(t)
+    assert np.abs(path.space.differences(path.eval_many(s), q)).max() < 1e-9
+    # At rest where the tangent jumps.
+    for section in traj.sections[1:]:
+        assert np.allclose(traj(np.array([section.start]), 1), 0.0, atol=1e-9)
+    check_limits(traj, LIMITS)
+
+
+def test_heading_of_blends_stays_within_the_bound():
+    """Turn on the spot, then walk: the blend may not drift from the planned heading."""
+    xyt = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.2], [3.0, 1.0, 1.2], [3.0, 3.0, 0.0]])
+    path, _ = as_root_path(xyt)
+    traj = path_to_trajectory(xyt, LIMITS)
+    assert traj.curve.blends == 2
+    t = np.linspace(0.0, traj.duration, 4000)
+    bound = BlendOptions().max_heading_deviation
+    assert planned_heading_error(traj, path, t).max() <= bound + 1e-9
+    check_limits(traj, LIMITS)
+
+
+class ArcPath:
+    """A path of four quarter-circle pieces whose tangent is continuous at the junctions
+    (like a Bézier path): heading along the tangent, parameter = metric arc length."""
+
+    def __init__(self, radius: float = 2.0, weight: float = 0.5) -> None:
+        self.space = root_space("planar", weight)
+        self.radius = radius
+        self.speed = np.hypot(1.0, weight / radius)  # metric length per metre of arc
+        self.length = self.speed * radius * 2 * np.pi
+        self.cumulative = np.linspace(0.0, self.length, 5)
+        self.waypoints = self.eval_many(self.cumulative)
+
+    def _angle(self, s):
+        return np.asarray(s, dtype=float) / (self.speed * self.radius)
+
+    def eval_many(self, s):
+        a = self._angle(np.atleast_1d(s))
+        xyt = np.column_stack([self.radius * np.sin(a), self.radius * (1 - np.cos(a)), a])
+        neutral = np.repeat(self.space.neutral()[None], len(a), 0)
+        return self.space.integrates(neutral, xyt)
+
+    def eval(self, s):
+        return self.eval_many([s])[0]
+
+    def derivative(self, s):
+        a = float(self._angle(s))
+        k = 1.0 / (self.speed * self.radius)
+        return k * np.array([self.radius * np.cos(a), self.radius * np.sin(a), 1.0])
+
+
+def test_a_smooth_multi_piece_path_is_walked_without_stopping():
+    path = ArcPath()
+    traj = path_to_trajectory(path, LIMITS)
+    assert len(traj.sections) == 1 and traj.curve.blends == 0 and traj.curve.stops == 0
+    t = np.linspace(0.0, traj.duration, 3000)[1:-1]
+    assert traj.controls(t)[:, 0].min() > 0.0  # never at rest inside
+    poses = traj(t)
+    assert np.abs(np.hypot(poses[:, 0], poses[:, 1] - path.radius) - path.radius).max() < 1e-9
+    assert planned_heading_error(traj, path, t).max() < 1e-9
+    check_limits(traj, LIMITS)
 
 
 def test_body_limits_are_not_world_boxes():
@@ -122,6 +213,23 @@ def test_translation2d_heading_follows_walking_direction():
     traj = path_to_trajectory(xy, LIMITS, root_joint="translation2d")
     c = traj.controls(np.linspace(0, traj.duration, 200))
     assert np.abs(c[:, 2]).max() < 1e-6 and c[:, 0].max() > 1.4
+
+
+def test_translation2d_turns_in_place_at_corners():
+    xy = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, -2.0]])
+    traj = path_to_trajectory(xy, LIMITS, root_joint="translation2d")
+    assert [p.kind for p in traj.curve.pieces] == ["path", "turn", "path"]
+    walk0, turn, walk1 = traj.sections
+    t = np.linspace(turn.start, turn.start + turn.duration, 200)
+    poses = traj(t)
+    assert np.allclose(poses[:, :2], [2.0, 0.0], atol=1e-12)  # turning on the spot
+    assert poses[0, 2] == pytest.approx(0.0, abs=1e-9)
+    assert poses[-1, 2] == pytest.approx(-np.pi / 2, abs=1e-9)  # the short way, to the right
+    for section in (walk0, walk1):
+        ts = np.linspace(section.start, section.start + section.duration, 100)[1:-1]
+        c = traj.controls(ts)
+        assert np.abs(c[:, 2]).max() < 1e-9 and c[:, 0].min() > 0  # forwards, no side step
+    check_limits(traj, LIMITS)
 
 
 @pytest.mark.parametrize(
