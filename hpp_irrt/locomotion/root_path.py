@@ -20,8 +20,9 @@ Coordinates
 
 Pieces
     * :class:`PathSpan` — a part ``[a, b]`` of the path with a continuous tangent: ``p(σ)``
-      is the path at ``a + σ``, evaluated with the path's own ``eval_many`` / ``derivative``
-      (the planner's geodesic), θ included. For a ``translation2d`` root the heading is the
+      is the path at ``a + σ``, evaluated with the path's own ``eval_many`` (the planner's
+      geodesic), θ included; corners are found with its ``derivative`` on both sides of
+      each waypoint. For a ``translation2d`` root the heading is the
       direction of the tangent (the cylinder is symmetric).
     * :class:`CornerBlend` — at a corner (the tangent jumps), the part ``[s_k − r, s_k + r]``
       is replaced by the quintic Hermite curve matching position, first and second
@@ -287,7 +288,7 @@ def as_root_path(
             f"root path has {nq} coordinates per waypoint but the problem's space has nq {space.nq}"
         )
     if nq == 3:
-        waypoints = space.integrates(np.repeat(space.neutral()[None], len(xyt), 0), xyt)
+        waypoints = chunked(space.integrates, np.repeat(space.neutral()[None], len(xyt), 0), xyt)
         return Path(space, waypoints), float(xyt[0, 2])
     return Path(space, arr), None
 
@@ -385,6 +386,19 @@ def samples_by_displacement(
     return sigma, coords
 
 
+#: Rows per batched Lie-group call: the space builds a replicated model per batch size (its
+#: cost grows with the size, ~0.5 ms per copy), small batches keep a fresh space cheap.
+CHUNK = 64
+
+
+def chunked(fn: Callable[..., np.ndarray], *arrays: np.ndarray) -> np.ndarray:
+    """``fn(*arrays)`` computed ``CHUNK`` rows at a time."""
+    n = len(arrays[0])
+    if n <= CHUNK:
+        return fn(*arrays)
+    return np.concatenate([fn(*(a[i : i + CHUNK] for a in arrays)) for i in range(0, n, CHUNK)])
+
+
 def _wrap(a: np.ndarray) -> np.ndarray:
     return np.mod(a + np.pi, 2 * np.pi) - np.pi
 
@@ -394,11 +408,14 @@ class PathSpan(RootPiece):
 
     ``theta0`` is the unwrapped heading at ``a``. Coordinates are read relative to knots
     every ``knot_step`` of parameter (short enough that no rotation between a knot and a
-    point reaches π)."""
+    point reaches π). Derivatives are central differences of the path's own batched
+    ``eval_many`` taken inside ``[a, b]`` (exact on a geodesic segment up to rounding: ~1e-10
+    on the tangent, ~1e-6 on its rate), so a span never mixes the two sides of a corner."""
 
     kind = "path"
     knot_step = 0.05
-    fd_step = 1e-5
+    tangent_step = 1e-5
+    rate_step = 1e-4
 
     def __init__(self, path: object, a: float, b: float, theta0: float) -> None:
         self.path, self.a, self.b = path, float(a), float(b)
@@ -406,16 +423,14 @@ class PathSpan(RootPiece):
         self.space = path.space
         self.translation = self.space.nq == 2
         n = max(1, int(np.ceil(self.length / self.knot_step)))
-        self._knots = np.linspace(self.a, self.b, n + 1)[:-1]
-        self._knot_q = path.eval_many(self._knots)
-        q0 = self.space.neutral()
-        xy0 = self.space.difference(q0, self._knot_q[0])[:2]
-        steps = self.space.differences(self._knot_q[:-1], self._knot_q[1:])
+        self._knots = np.linspace(0.0, self.length, n + 1)[:-1]
+        self._knot_q = chunked(path.eval_many, self.a + self._knots)
+        xy0 = self.space.difference(self.space.neutral(), self._knot_q[0])[:2]
+        steps = chunked(self.space.differences, self._knot_q[:-1], self._knot_q[1:])
         xy = xy0 + np.vstack([np.zeros(2), np.cumsum(steps[:, :2], axis=0)])
         if self.translation:
             head = self._tangent_heading(self._knots)
             theta = theta0 + np.concatenate([[0.0], np.cumsum(_wrap(np.diff(head)))])
-            theta[0] = theta0
         else:
             theta = theta0 + np.concatenate([[0.0], np.cumsum(steps[:, 2])])
         self._knot_coords = np.column_stack([xy, theta])
@@ -428,60 +443,62 @@ class PathSpan(RootPiece):
     def end_heading(self) -> float:
         return float(self.coordinates(np.array([self.length]))[0, 2])
 
-    def _derivatives(self, s: np.ndarray) -> np.ndarray:
-        """``path.derivative`` at ``s`` taken inside ``[a, b]`` (one-sided at the ends)."""
-        eps = min(1e-9 * max(1.0, abs(self.b)), 0.25 * self.length)
-        s = np.clip(s, self.a + eps, self.b - eps)
-        return np.array([self.path.derivative(float(x)) for x in s]).reshape(len(s), -1)
-
-    def _tangent_heading(self, s: np.ndarray) -> np.ndarray:
-        d = self._derivatives(s)
-        return np.arctan2(d[:, 1], d[:, 0])
-
-    def _stencil(self, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Central finite-difference points around ``sigma``, moved inside ``[0, length]``."""
-        h = min(self.fd_step, 0.25 * self.length)
+    def _stencil(self, sigma: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+        """Central difference points ``σ ± h`` moved inside ``[0, length]``."""
+        h = min(h, 0.25 * self.length)
         lo = np.clip(sigma - h, 0.0, self.length - 2 * h)
         return lo, lo + 2 * h
 
-    def _fd(self, sigma: np.ndarray, order: int) -> np.ndarray:
-        lo, hi = self._stencil(sigma)
-        return (self.coordinates(hi, order) - self.coordinates(lo, order)) / (hi - lo)[:, None]
+    def _tangents(self, sigma: np.ndarray) -> np.ndarray:
+        """``dq/ds`` (tangent vectors of the path's space) at ``sigma``."""
+        lo, hi = self._stencil(sigma, self.tangent_step)
+        q = chunked(self.path.eval_many, self.a + np.concatenate([lo, hi]))
+        n = len(sigma)
+        return chunked(self.space.differences, q[:n], q[n:]) / (hi - lo)[:, None]
+
+    def _tangent_rates(self, sigma: np.ndarray) -> np.ndarray:
+        lo, hi = self._stencil(sigma, self.rate_step)
+        d = self._tangents(np.concatenate([lo, hi]))
+        n = len(sigma)
+        return (d[n:] - d[:n]) / (hi - lo)[:, None]
+
+    def _tangent_heading(self, sigma: np.ndarray) -> np.ndarray:
+        d = self._tangents(sigma)
+        return np.arctan2(d[:, 1], d[:, 0])
 
     def coordinates(self, sigma: np.ndarray, order: int = 0) -> np.ndarray:
         sigma = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
-        s = self.a + sigma
         if order == 0:
-            k = np.clip(np.searchsorted(self._knots, s, side="right") - 1, 0, len(self._knots) - 1)
-            q = self.path.eval_many(s)
-            d = self.space.differences(self._knot_q[k], q)
+            k = np.clip(np.searchsorted(self._knots, sigma, side="right") - 1, 0, None)
+            q = chunked(self.path.eval_many, self.a + sigma)
+            d = chunked(self.space.differences, self._knot_q[k], q)
             out = self._knot_coords[k].copy()
             out[:, :2] += d[:, :2]
             if self.translation:
-                out[:, 2] += _wrap(self._tangent_heading(s) - out[:, 2])
+                out[:, 2] += _wrap(self._tangent_heading(sigma) - out[:, 2])
             else:
                 out[:, 2] += d[:, 2]
             return out
         if order == 1:
-            d = self._derivatives(s)
+            d = self._tangents(sigma)
             if not self.translation:
                 return d[:, :3]
-            dd = self._raw_second(sigma)
+            dd = self._tangent_rates(sigma)
             speed2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
             omega = (d[:, 0] * dd[:, 1] - d[:, 1] * dd[:, 0]) / speed2
             return np.column_stack([d, omega])
         if order == 2:
-            return self._fd(sigma, 1)
+            if not self.translation:
+                return self._tangent_rates(sigma)[:, :3]
+            lo, hi = self._stencil(sigma, self.rate_step)
+            d = self.coordinates(np.concatenate([lo, hi]), 1)
+            n = len(sigma)
+            return (d[n:] - d[:n]) / (hi - lo)[:, None]
         raise ValueError(f"order {order} is not supported")
-
-    def _raw_second(self, sigma: np.ndarray) -> np.ndarray:
-        lo, hi = self._stencil(sigma)
-        d = self._derivatives(self.a + hi) - self._derivatives(self.a + lo)
-        return d / (hi - lo)[:, None]
 
     def configurations(self, sigma: np.ndarray) -> np.ndarray:
         sigma = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
-        return self.path.eval_many(self.a + sigma)
+        return chunked(self.path.eval_many, self.a + sigma)
 
     def path_parameter(self, sigma: np.ndarray) -> np.ndarray:
         return self.a + np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
@@ -557,7 +574,9 @@ class CornerBlend(RootPiece):
         offset = self.coordinates(sigma) - self.corner_coords
         if self.space.nq == 2:
             offset = offset[:, :2]
-        return self.space.integrates(np.repeat(self.corner_q[None], len(offset), 0), offset)
+        return chunked(
+            self.space.integrates, np.repeat(self.corner_q[None], len(offset), 0), offset
+        )
 
     def path_parameter(self, sigma: np.ndarray) -> np.ndarray:
         return self.s0 + np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)

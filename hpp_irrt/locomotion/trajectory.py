@@ -2,7 +2,7 @@
 
 The geometric path is the root curve ``p(s) = (x(s), y(s), θ(s))`` of
 :mod:`hpp_irrt.locomotion.root_path` over its own parameter ``s``: the planned path itself,
-evaluated by its own ``eval_many`` / ``derivative`` (the planner's geodesic, θ included),
+evaluated by its own ``eval_many`` (the planner's geodesic, θ included),
 with validated corner blends. The trajectory is that curve composed with a time law: it
 never leaves it. The curve is cut into *sections* where the character must stop (corners
 that could not be blended, turns in place); TOPPRA times each section from rest to rest and
@@ -46,7 +46,14 @@ from toppra.constraint import DiscretizationType
 from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 
 from .errors import RootPathError, TrajectoryError
-from .root_path import RootCurve, RootPathOptions, RootPiece, build_root_curve, root_space
+from .root_path import (
+    RootCurve,
+    RootPathOptions,
+    RootPiece,
+    build_root_curve,
+    chunked,
+    root_space,
+)
 
 log = logging.getLogger(__name__)
 
@@ -364,7 +371,8 @@ class RootTrajectory:
         if self.curve is None:
             space = root_space("planar", 1.0)
             xyt = self(t)
-            return space.integrates(np.repeat(space.neutral()[None], len(xyt), 0), xyt)
+            neutral = np.repeat(space.neutral()[None], len(xyt), 0)
+            return chunked(space.integrates, neutral, xyt)
         return self._on_curve(t, "configurations")
 
     def path_parameter(self, t: np.ndarray | float) -> np.ndarray:

@@ -17,6 +17,7 @@ from hpp_irrt.locomotion.root_path import (
     BlendOptions,
     RootPathOptions,
     as_root_path,
+    chunked,
     root_path_xytheta,
     root_space,
     to_planar,
@@ -80,9 +81,13 @@ def test_starts_and_ends_at_rest_and_is_time_optimal():
 
 def planned_heading_error(traj: RootTrajectory, path, t: np.ndarray) -> np.ndarray:
     """|θ(t) − θ_planned| (rad) at the planned path's parameter the trajectory stands for."""
-    q = traj.configurations(t)
-    planned = path.eval_many(traj.path_parameter(t))
-    return np.abs(path.space.differences(planned, q)[:, 2])
+    return np.abs(plan_gap(traj, path, t)[:, 2])
+
+
+def plan_gap(traj: RootTrajectory, path, t: np.ndarray) -> np.ndarray:
+    """Tangent from the planned configuration to the trajectory's, at each time."""
+    planned = chunked(path.eval_many, traj.path_parameter(t))
+    return chunked(path.space.differences, planned, traj.configurations(t))
 
 
 def test_follows_the_path():
@@ -97,9 +102,7 @@ def test_follows_the_path():
     # Away from the corner blends, the root is exactly the planned path (through eval_many).
     kinds = {p.kind for p in traj.curve.pieces}
     assert kinds == {"path", "blend"}
-    q = traj.configurations(t)
-    planned = path.eval_many(traj.path_parameter(t))
-    gap = np.linalg.norm(path.space.differences(planned, q), axis=1)
+    gap = np.linalg.norm(plan_gap(traj, path, t), axis=1)
     assert (gap < 1e-9).any() and gap.max() < 0.01  # blends: a few mm from the plan at most
 
 
@@ -110,9 +113,7 @@ def test_without_blends_the_trajectory_is_the_path_and_stops_at_corners():
     traj = path_to_trajectory(xyt, LIMITS, opts)
     assert len(traj.sections) == 3 and traj.curve.stops == 2 and traj.curve.blends == 0
     t = np.linspace(0.0, traj.duration, 3000)
-    q = traj.configurations(t)
-    s = traj.path_parameter(t)
-    assert np.abs(path.space.differences(path.eval_many(s), q)).max() < 1e-9
+    assert np.abs(plan_gap(traj, path, t)).max() < 1e-9
     # At rest where the tangent jumps.
     for section in traj.sections[1:]:
         assert np.allclose(traj(np.array([section.start]), 1), 0.0, atol=1e-9)
@@ -150,7 +151,7 @@ class ArcPath:
         a = self._angle(np.atleast_1d(s))
         xyt = np.column_stack([self.radius * np.sin(a), self.radius * (1 - np.cos(a)), a])
         neutral = np.repeat(self.space.neutral()[None], len(a), 0)
-        return self.space.integrates(neutral, xyt)
+        return chunked(self.space.integrates, neutral, xyt)
 
     def eval(self, s):
         return self.eval_many([s])[0]
