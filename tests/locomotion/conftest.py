@@ -1,12 +1,20 @@
 """Fixtures of the locomotion tests: the human model, the default gait library (built once
-per session in a temporary cache, not the user's) and three reference walks."""
+per session in a temporary cache, not the user's), reference walks, and the checks shared
+by several test files (distance to a polyline, body-frame limits)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from hpp_irrt.locomotion import HumanModel, LocomotionController, animate, load_or_build
+from hpp_irrt.locomotion import (
+    HumanModel,
+    LocomotionController,
+    LocomotionLimits,
+    RootTrajectory,
+    animate,
+    load_or_build,
+)
 
 
 @pytest.fixture(scope="session")
@@ -71,3 +79,27 @@ def reference_paths() -> dict[str, np.ndarray]:
 def walks(controller, reference_paths):
     """The reference animations: straight, turning, side-stepping, turning on the spot."""
     return {name: animate(path, controller=controller) for name, path in reference_paths.items()}
+
+
+def distance_to_polyline(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Distance from each point to the polyline ``poly`` (zero-length segments allowed)."""
+    a, b = poly[:-1], poly[1:]
+    ab = b - a
+    den = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12)
+    t = np.clip(np.einsum("pij,ij->pi", points[:, None] - a[None], ab) / den, 0, 1)
+    proj = a[None] + t[..., None] * ab[None]
+    return np.min(np.linalg.norm(points[:, None] - proj, axis=2), axis=1)
+
+
+def check_limits(traj: RootTrajectory, limits: LocomotionLimits, tol: float = 1e-3) -> None:
+    t = np.arange(0.0, traj.duration, 2e-3)
+    c = traj.controls(t)
+    r = traj.control_rates(t)
+    assert c[:, 0].max() <= limits.forward_speed + tol
+    assert c[:, 0].min() >= -limits.backward_speed - tol
+    assert np.abs(c[:, 1]).max() <= limits.angular_speed + tol
+    assert np.abs(c[:, 2]).max() <= limits.lateral_speed + tol
+    assert np.abs(c[:, 0] * c[:, 1]).max() <= limits.centripetal_acceleration + tol
+    assert np.abs(r[:, 0]).max() <= limits.forward_acceleration + tol
+    assert np.abs(r[:, 1]).max() <= limits.angular_acceleration + tol
+    assert np.abs(r[:, 2]).max() <= limits.lateral_acceleration + tol

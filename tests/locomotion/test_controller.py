@@ -13,6 +13,8 @@ from hpp_irrt.locomotion import RootTrajectory, stance_slip
 from hpp_irrt.locomotion.metrics import sole_points, stance_heights
 from hpp_irrt.locomotion.root_path import integrate_twist, root_path_xytheta
 
+from .conftest import distance_to_polyline
+
 WALKS = ["straight", "turning", "side-step", "spot-turn"]
 
 
@@ -26,15 +28,6 @@ def mirror_velocity_limits(human) -> np.ndarray:
             if n.startswith(a) and n.replace(a, b, 1) in names:
                 vl[i] = max(vl[i], vl[names.index(n.replace(a, b, 1))])
     return vl
-
-
-def distance_to_polyline(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    a, b = poly[:-1], poly[1:]
-    ab = b - a
-    den = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12)
-    t = np.clip(np.einsum("pij,ij->pi", points[:, None] - a[None], ab) / den, 0, 1)
-    proj = a[None] + t[..., None] * ab[None]
-    return np.min(np.linalg.norm(points[:, None] - proj, axis=2), axis=1)
 
 
 @pytest.mark.parametrize("walk", WALKS)

@@ -24,6 +24,8 @@ from hpp_irrt.locomotion.root_path import (
 )
 from hpp_irrt.locomotion.trajectory import TrajectoryOptions
 
+from .conftest import check_limits, distance_to_polyline
+
 LIMITS = LocomotionLimits()
 
 
@@ -33,30 +35,6 @@ def s_curve(n: int = 60, heading_offset: float = 0.0) -> np.ndarray:
     x, y = 8.0 * u, 1.5 * np.sin(2 * np.pi * u)
     th = np.unwrap(np.arctan2(np.gradient(y), np.gradient(x))) + heading_offset
     return np.column_stack([x, y, th])
-
-
-def distance_to_polyline(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    a, b = poly[:-1], poly[1:]
-    ab = b - a
-    t = np.clip(
-        np.einsum("pij,ij->pi", points[:, None] - a[None], ab) / np.einsum("ij,ij->i", ab, ab), 0, 1
-    )
-    proj = a[None] + t[..., None] * ab[None]
-    return np.min(np.linalg.norm(points[:, None] - proj, axis=2), axis=1)
-
-
-def check_limits(traj: RootTrajectory, limits: LocomotionLimits, tol: float = 1e-3) -> None:
-    t = np.arange(0.0, traj.duration, 2e-3)
-    c = traj.controls(t)
-    r = traj.control_rates(t)
-    assert c[:, 0].max() <= limits.forward_speed + tol
-    assert c[:, 0].min() >= -limits.backward_speed - tol
-    assert np.abs(c[:, 1]).max() <= limits.angular_speed + tol
-    assert np.abs(c[:, 2]).max() <= limits.lateral_speed + tol
-    assert np.abs(c[:, 0] * c[:, 1]).max() <= limits.centripetal_acceleration + tol
-    assert np.abs(r[:, 0]).max() <= limits.forward_acceleration + tol
-    assert np.abs(r[:, 1]).max() <= limits.angular_acceleration + tol
-    assert np.abs(r[:, 2]).max() <= limits.lateral_acceleration + tol
 
 
 @pytest.mark.parametrize("offset", [0.0, 0.5, np.pi])  # forwards, crab-wise, backwards
