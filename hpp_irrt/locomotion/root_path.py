@@ -48,10 +48,8 @@ ambiguous).
 from __future__ import annotations
 
 import logging
-from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from math import comb
 
 import numpy as np
 import pinocchio as pin
@@ -61,6 +59,16 @@ from ..configuration_space import ConfigurationSpace
 from ..model import make_root_joint
 from ..path import Path
 from .errors import RootPathError
+from .root_pieces import (
+    BlendBatch,
+    CornerBlend,
+    PathSpan,
+    PieceBatch,
+    RootPiece,
+    SpanBatch,
+    TurnInPlace,
+    chunked,
+)
 
 log = logging.getLogger(__name__)
 
@@ -134,7 +142,8 @@ class RootPathOptions:
       and ``min_jump``, or longer than ``max_step``, or turns by ``max_turn`` or more.
     * ``rotation_radius`` (m per rad): weight of rotations in the metric of root paths given
       as arrays without a problem, and the parameter length of a turn in place per radian.
-    * ``resolution`` (m): spacing of :attr:`RootCurve.display` (the drawn root path).
+    * ``resolution`` (path parameter units): spacing of the drawn root path
+      (:attr:`RootTrajectory.waypoints`).
     * ``blend``: :class:`BlendOptions`.
     """
 
@@ -296,21 +305,25 @@ def as_root_path(
 # -- free space -----------------------------------------------------------------------------
 
 
-def first_collision(problem: object, configurations: np.ndarray, step: float) -> int | None:
-    """Index of the first sample of a curve that is not collision free, or ``None``.
+def sample_collisions(problem: object, configurations: np.ndarray, step: float) -> np.ndarray:
+    """Which samples of a curve are not collision free (boolean per row).
 
     The one place where the walked root curve is checked against the scene (to be replaced
     by the problem's margin-free certified validation of local paths). Samples are at most
     ``step`` of robot-point displacement apart (:func:`point_displacements`), so each pose
     between two samples is within ``step/2`` of one of them: checking them with a security
     margin of ``step/2`` (1 mm at the default 2 mm) — instead of the problem's margin, tied to
-    its edge resolution — certifies the whole curve collision free.
+    its edge resolution — certifies the whole curve collision free. One batched call.
     """
     checker = CollisionChecker(
         problem.space, problem.geometry_model, 0.5 * step, problem.checker.n_threads
     )
-    hits = checker.collisions(np.atleast_2d(configurations))
-    bad = np.flatnonzero(hits)
+    return checker.collisions(np.atleast_2d(configurations))
+
+
+def first_collision(problem: object, configurations: np.ndarray, step: float) -> int | None:
+    """Index of the first sample that :func:`sample_collisions` flags, or ``None``."""
+    bad = np.flatnonzero(sample_collisions(problem, configurations, step))
     return int(bad[0]) if bad.size else None
 
 
@@ -343,30 +356,7 @@ def robot_radius(problem: object) -> float:
     return float(getattr(problem, "radius", 0.0))
 
 
-# -- pieces ---------------------------------------------------------------------------------
-
-
-class RootPiece(ABC):
-    """A piece ``σ ∈ [0, length]`` of the root curve."""
-
-    kind: str = "piece"
-    length: float
-
-    @abstractmethod
-    def coordinates(self, sigma: np.ndarray, order: int = 0) -> np.ndarray:
-        """``(x, y, θ)`` (order 0) or its derivatives in σ at ``sigma``: ``(n, 3)``."""
-
-    @abstractmethod
-    def configurations(self, sigma: np.ndarray) -> np.ndarray:
-        """Root configurations in the path's space at ``sigma``: ``(n, nq)``."""
-
-    @abstractmethod
-    def path_parameter(self, sigma: np.ndarray) -> np.ndarray:
-        """The parameter of the planned path that ``sigma`` stands for."""
-
-    def samples(self, step: float, radius: float) -> tuple[np.ndarray, np.ndarray]:
-        """Parameters and coordinates at most ``step`` of robot-point displacement apart."""
-        return samples_by_displacement(self.coordinates, self.length, step, radius)
+# -- sampling -------------------------------------------------------------------------------
 
 
 def samples_by_displacement(
@@ -386,231 +376,34 @@ def samples_by_displacement(
     return sigma, coords
 
 
-#: Rows per batched Lie-group call: the space builds a replicated model per batch size (its
-#: cost grows with the size, ~0.5 ms per copy), small batches keep a fresh space cheap.
-CHUNK = 64
-
-
-def chunked(fn: Callable[..., np.ndarray], *arrays: np.ndarray) -> np.ndarray:
-    """``fn(*arrays)`` computed ``CHUNK`` rows at a time."""
-    n = len(arrays[0])
-    if n <= CHUNK:
-        return fn(*arrays)
-    return np.concatenate([fn(*(a[i : i + CHUNK] for a in arrays)) for i in range(0, n, CHUNK)])
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return np.mod(a + np.pi, 2 * np.pi) - np.pi
-
-
-class PathSpan(RootPiece):
-    """The path between parameters ``a`` and ``b``, where its tangent is continuous.
-
-    ``theta0`` is the unwrapped heading at ``a``. Coordinates are read relative to knots
-    every ``knot_step`` of parameter (short enough that no rotation between a knot and a
-    point reaches π). Derivatives are central differences of the path's own batched
-    ``eval_many`` taken inside ``[a, b]`` (exact on a geodesic segment up to rounding: ~1e-10
-    on the tangent, ~1e-6 on its rate), so a span never mixes the two sides of a corner."""
-
-    kind = "path"
-    knot_step = 0.05
-    tangent_step = 1e-5
-    rate_step = 1e-4
-
-    def __init__(self, path: object, a: float, b: float, theta0: float) -> None:
-        self.path, self.a, self.b = path, float(a), float(b)
-        self.length = self.b - self.a
-        self.space = path.space
-        self.translation = self.space.nq == 2
-        n = max(1, int(np.ceil(self.length / self.knot_step)))
-        self._knots = np.linspace(0.0, self.length, n + 1)[:-1]
-        self._knot_q = chunked(path.eval_many, self.a + self._knots)
-        xy0 = self.space.difference(self.space.neutral(), self._knot_q[0])[:2]
-        steps = chunked(self.space.differences, self._knot_q[:-1], self._knot_q[1:])
-        xy = xy0 + np.vstack([np.zeros(2), np.cumsum(steps[:, :2], axis=0)])
-        if self.translation:
-            head = self._tangent_heading(self._knots)
-            theta = theta0 + np.concatenate([[0.0], np.cumsum(_wrap(np.diff(head)))])
-        else:
-            theta = theta0 + np.concatenate([[0.0], np.cumsum(steps[:, 2])])
-        self._knot_coords = np.column_stack([xy, theta])
-
-    @property
-    def start_heading(self) -> float:
-        return float(self._knot_coords[0, 2])
-
-    @property
-    def end_heading(self) -> float:
-        return float(self.coordinates(np.array([self.length]))[0, 2])
-
-    def _stencil(self, sigma: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
-        """Central difference points ``σ ± h`` moved inside ``[0, length]``."""
-        h = min(h, 0.25 * self.length)
-        lo = np.clip(sigma - h, 0.0, self.length - 2 * h)
-        return lo, lo + 2 * h
-
-    def _tangents(self, sigma: np.ndarray) -> np.ndarray:
-        """``dq/ds`` (tangent vectors of the path's space) at ``sigma``."""
-        lo, hi = self._stencil(sigma, self.tangent_step)
-        q = chunked(self.path.eval_many, self.a + np.concatenate([lo, hi]))
-        n = len(sigma)
-        return chunked(self.space.differences, q[:n], q[n:]) / (hi - lo)[:, None]
-
-    def _tangent_rates(self, sigma: np.ndarray) -> np.ndarray:
-        lo, hi = self._stencil(sigma, self.rate_step)
-        d = self._tangents(np.concatenate([lo, hi]))
-        n = len(sigma)
-        return (d[n:] - d[:n]) / (hi - lo)[:, None]
-
-    def _tangent_heading(self, sigma: np.ndarray) -> np.ndarray:
-        d = self._tangents(sigma)
-        return np.arctan2(d[:, 1], d[:, 0])
-
-    def coordinates(self, sigma: np.ndarray, order: int = 0) -> np.ndarray:
-        sigma = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
-        if order == 0:
-            k = np.clip(np.searchsorted(self._knots, sigma, side="right") - 1, 0, None)
-            q = chunked(self.path.eval_many, self.a + sigma)
-            d = chunked(self.space.differences, self._knot_q[k], q)
-            out = self._knot_coords[k].copy()
-            out[:, :2] += d[:, :2]
-            if self.translation:
-                out[:, 2] += _wrap(self._tangent_heading(sigma) - out[:, 2])
-            else:
-                out[:, 2] += d[:, 2]
-            return out
-        if order == 1:
-            d = self._tangents(sigma)
-            if not self.translation:
-                return d[:, :3]
-            dd = self._tangent_rates(sigma)
-            speed2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
-            omega = (d[:, 0] * dd[:, 1] - d[:, 1] * dd[:, 0]) / speed2
-            return np.column_stack([d, omega])
-        if order == 2:
-            if not self.translation:
-                return self._tangent_rates(sigma)[:, :3]
-            lo, hi = self._stencil(sigma, self.rate_step)
-            d = self.coordinates(np.concatenate([lo, hi]), 1)
-            n = len(sigma)
-            return (d[n:] - d[:n]) / (hi - lo)[:, None]
-        raise ValueError(f"order {order} is not supported")
-
-    def configurations(self, sigma: np.ndarray) -> np.ndarray:
-        sigma = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
-        return chunked(self.path.eval_many, self.a + sigma)
-
-    def path_parameter(self, sigma: np.ndarray) -> np.ndarray:
-        return self.a + np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
-
-
-def _bernstein(u: np.ndarray, degree: int, order: int) -> np.ndarray:
-    """Values (or derivatives of order ``order``) of the Bernstein polynomials: ``(n, d+1)``."""
-    n = degree - order
-    base = np.stack([comb(n, i) * (1 - u) ** (n - i) * u**i for i in range(n + 1)], axis=-1)
-    if order == 0:
-        return base
-    # d^k/du^k Σ b_i B_i = n!/(n-k)! Σ Δ^k b_i B_{i,n-k}: the forward-difference matrix.
-    diff = np.eye(degree + 1)
-    for _ in range(order):
-        diff = diff[1:] - diff[:-1]
-    scale = np.prod(np.arange(degree, degree - order, -1))
-    return scale * base @ diff
-
-
-class CornerBlend(RootPiece):
-    """A quintic Hermite curve replacing the path on ``[s_k − r, s_k + r]`` around a corner.
-
-    ``control`` holds the 6 control points in coordinates; ``corner_q`` and
-    ``corner_coords`` the corner configuration and its coordinates, from which the blend's
-    configurations are integrated (``q = corner_q ⊕ (p − p_corner)``)."""
-
-    kind = "blend"
-
-    def __init__(
-        self,
-        space: ConfigurationSpace,
-        corner_q: np.ndarray,
-        corner_coords: np.ndarray,
-        control: np.ndarray,
-        s0: float,
-        length: float,
-    ) -> None:
-        self.space, self.corner_q, self.corner_coords = space, corner_q, corner_coords
-        self.control, self.s0, self.length = control, float(s0), float(length)
-
-    @classmethod
-    def hermite(
-        cls,
-        space: ConfigurationSpace,
-        corner_q: np.ndarray,
-        corner_coords: np.ndarray,
-        start: tuple[np.ndarray, np.ndarray, np.ndarray],
-        end: tuple[np.ndarray, np.ndarray, np.ndarray],
-        s0: float,
-        length: float,
-    ) -> CornerBlend:
-        """The blend matching ``(p, p', p'')`` (derivatives in σ) at both ends."""
-        (p0, d0, a0), (p1, d1, a1) = start, end
-        h = length
-        control = np.array(
-            [
-                p0,
-                p0 + h * d0 / 5,
-                p0 + 2 * h * d0 / 5 + h * h * a0 / 20,
-                p1 - 2 * h * d1 / 5 + h * h * a1 / 20,
-                p1 - h * d1 / 5,
-                p1,
-            ]
-        )
-        return cls(space, corner_q, corner_coords, control, s0, length)
-
-    def coordinates(self, sigma: np.ndarray, order: int = 0) -> np.ndarray:
-        sigma = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
-        u = sigma / self.length
-        return _bernstein(u, 5, order) @ self.control / self.length**order
-
-    def configurations(self, sigma: np.ndarray) -> np.ndarray:
-        offset = self.coordinates(sigma) - self.corner_coords
-        if self.space.nq == 2:
-            offset = offset[:, :2]
-        return chunked(
-            self.space.integrates, np.repeat(self.corner_q[None], len(offset), 0), offset
-        )
-
-    def path_parameter(self, sigma: np.ndarray) -> np.ndarray:
-        return self.s0 + np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
-
-
-class TurnInPlace(RootPiece):
-    """A turn on the spot from heading ``theta0`` to ``theta1`` at configuration ``q``;
-    parameter length ``weight·|θ1 − θ0|``."""
-
-    kind = "turn"
-
-    def __init__(
-        self, q: np.ndarray, xy: np.ndarray, theta0: float, theta1: float, weight: float, s: float
-    ) -> None:
-        self.q, self.xy = np.asarray(q, dtype=float), np.asarray(xy, dtype=float)
-        self.theta0, self.theta1, self.s = float(theta0), float(theta1), float(s)
-        self.length = weight * abs(self.theta1 - self.theta0)
-
-    def coordinates(self, sigma: np.ndarray, order: int = 0) -> np.ndarray:
-        sigma = np.clip(np.atleast_1d(np.asarray(sigma, dtype=float)), 0.0, self.length)
-        rate = (self.theta1 - self.theta0) / self.length
-        out = np.zeros((sigma.size, 3))
-        if order == 0:
-            out[:, :2] = self.xy
-            out[:, 2] = self.theta0 + rate * sigma
-        elif order == 1:
-            out[:, 2] = rate
-        return out
-
-    def configurations(self, sigma: np.ndarray) -> np.ndarray:
-        return np.repeat(self.q[None], np.atleast_1d(sigma).size, 0)
-
-    def path_parameter(self, sigma: np.ndarray) -> np.ndarray:
-        return np.full(np.atleast_1d(sigma).size, self.s)
+def batch_samples(batch: PieceBatch, step: float, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rows (piece indices) and parameters sampling every piece of ``batch`` at most ``step``
+    of robot-point displacement apart, ends included, piece after piece."""
+    lengths = batch.lengths
+    counts = np.maximum(2, np.ceil(lengths / max(step, 1e-9)).astype(int) + 1)
+    done: dict[int, np.ndarray] = {}
+    todo = np.arange(len(lengths))
+    for _ in range(6):
+        rows = np.repeat(todo, counts[todo])
+        start = np.repeat(np.cumsum(counts[todo]) - counts[todo], counts[todo])
+        local = np.arange(rows.size) - start
+        sigma = local / (counts[rows] - 1) * lengths[rows]
+        coords = batch.coordinates(rows, sigma)
+        disp = np.append(point_displacements(coords, radius), 0.0)
+        disp[np.flatnonzero(local == counts[rows] - 1)] = 0.0  # across two pieces
+        worst = np.maximum.reduceat(disp, np.cumsum(counts[todo]) - counts[todo])
+        for j, piece in enumerate(todo):
+            if worst[j] <= step:
+                done[int(piece)] = sigma[rows == piece]
+        todo = todo[worst > step]
+        if todo.size == 0:
+            break
+        counts[todo] = np.ceil(counts[todo] * 1.1 * worst[worst > step] / step).astype(int) + 1
+    for piece in todo:  # a piece that did not converge keeps its densest sampling
+        done[int(piece)] = np.linspace(0.0, lengths[piece], counts[piece])
+    order = sorted(done)
+    rows = np.concatenate([np.full(done[k].size, k) for k in order])
+    return rows, np.concatenate([done[k] for k in order])
 
 
 # -- the curve ------------------------------------------------------------------------------
@@ -627,7 +420,6 @@ class RootCurve:
     blends: int = 0
     stops: int = 0
     refused_blends: int = 0
-    resolution: float = 0.05
 
     @property
     def space(self) -> ConfigurationSpace:
@@ -636,14 +428,6 @@ class RootCurve:
     @property
     def pieces(self) -> list[RootPiece]:
         return [p for section in self.sections for p in section]
-
-    def display(self) -> np.ndarray:
-        """``(x, y, θ)`` every ``resolution`` of parameter along the curve (for drawing)."""
-        out = []
-        for piece in self.pieces:
-            n = max(1, int(np.ceil(piece.length / self.resolution)))
-            out.append(piece.coordinates(np.linspace(0.0, piece.length, n + 1)))
-        return np.concatenate(out)
 
 
 def _raw_tangent(path: object, s: float, before: bool) -> np.ndarray:
@@ -662,82 +446,99 @@ def _is_corner(a: np.ndarray, b: np.ndarray, translation: bool) -> bool:
 def _spans(path: object, theta0: float | None) -> list[PathSpan]:
     """The path cut at its corners into spans with a continuous tangent, θ chained across
     them (for a ``translation2d`` root, a span starts with its own tangent's heading)."""
-    knots = np.asarray(path.cumulative, dtype=float)
-    knots = knots[np.concatenate([[True], np.diff(knots) > 1e-9])]
-    if knots[-1] - knots[0] <= 1e-9:
-        raise RootPathError("root path has zero length: all configurations are equal")
+    knots = _distinct_knots(path)[0]
     translation = path.space.nq == 2
     cuts = [knots[0]]
     for s in knots[1:-1]:
         if _is_corner(_raw_tangent(path, s, True), _raw_tangent(path, s, False), translation):
             cuts.append(s)
     cuts.append(knots[-1])
-    spans: list[PathSpan] = []
-    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
-        if translation:
-            d = _raw_tangent(path, a, False)
-            head = float(np.arctan2(d[1], d[0]))
-            if spans:
-                end = spans[-1].end_heading
-                theta = end + float(_wrap(np.array([head - end]))[0])
-            else:
-                theta = head if theta0 is None else theta0
-        elif spans:
-            theta = spans[-1].end_heading
-        elif theta0 is not None:
-            theta = theta0
-        else:
-            q = path.eval_many(np.array([a]))[0]
-            theta = float(path.space.difference(path.space.neutral(), q)[2])
-        spans.append(PathSpan(path, a, b, theta))
-    return spans
+    return PathSpan.spans(path, np.array(cuts), theta0)
 
 
-def _try_blend(
-    span_in: PathSpan,
-    span_out: PathSpan,
-    radius: float,
-    options: BlendOptions,
-    problem: object | None,
-) -> tuple[CornerBlend | None, bool]:
-    """A validated blend at the corner between two spans, or ``None``; the flag says whether
-    a blend was refused for colliding."""
-    space = span_in.space
-    s_k = span_in.b
-    r = radius
-    collided = False
-    for _ in range(options.attempts + 1):
-        if r <= 1e-6:
+def _distinct_knots(path: object) -> tuple[np.ndarray, np.ndarray]:
+    """The waypoints' parameters without repeats, and the waypoint index of each."""
+    knots = np.asarray(path.cumulative, dtype=float)
+    keep = np.flatnonzero(np.concatenate([[True], np.diff(knots) > 1e-9]))
+    if knots[-1] - knots[0] <= 1e-9:
+        raise RootPathError("root path has zero length: all configurations are equal")
+    return knots[keep], keep
+
+
+def _blend_corners(
+    spans: list[PathSpan], options: BlendOptions, problem: object | None
+) -> tuple[list[CornerBlend | None], np.ndarray]:
+    """A blend (or ``None``) at each corner between consecutive spans, and whether each
+    corner's blends were refused for colliding. All corners are processed together, round
+    after round: the heading bound rescales a blend's radius, a collision halves it."""
+    n = len(spans) - 1
+    blends: list[CornerBlend | None] = [None] * max(n, 0)
+    refused = np.zeros(max(n, 0), dtype=bool)
+    if n <= 0 or not options.enabled:
+        return blends, refused
+    batch = SpanBatch(spans)
+    space, lengths = spans[0].space, batch.lengths
+    r = np.minimum(options.radius, 0.5 * np.minimum(lengths[:-1], lengths[1:]))
+    tries = np.zeros(n, dtype=int)
+    active = np.flatnonzero(r > 1e-6)
+    u = np.linspace(0.0, 1.0, 65)
+    for _ in range(options.attempts + 4):
+        if active.size == 0:
             break
-        a = np.array([span_in.length - r])
-        b = np.array([r])
-        start = tuple(span_in.coordinates(a, k)[0] for k in range(3))
-        end = tuple(span_out.coordinates(b, k)[0] for k in range(3))
-        corner_q = span_in.configurations(np.array([span_in.length]))[0]
-        corner = span_in.coordinates(np.array([span_in.length]))[0]
-        blend = CornerBlend.hermite(space, corner_q, corner, start, end, s_k - r, 2 * r)
-        u = np.linspace(0.0, blend.length, 65)
-        speed = np.linalg.norm(blend.coordinates(u, 1), axis=1)
-        ref = min(np.linalg.norm(start[1]), np.linalg.norm(end[1]))
-        if speed.min() < options.min_speed_ratio * ref:
-            return None, collided
-        planned = np.where(
-            u <= r,
-            span_in.coordinates(span_in.length - r + np.minimum(u, r))[:, 2],
-            span_out.coordinates(np.maximum(u - r, 0.0))[:, 2],
+        ra, inc, out = r[active], active, active + 1
+        start = [batch.coordinates(inc, lengths[inc] - ra, k) for k in range(3)]
+        end = [batch.coordinates(out, ra, k) for k in range(3)]
+        corner = batch.coordinates(inc, lengths[inc])
+        corner_q = batch.configurations(inc, lengths[inc])
+        candidates = [
+            CornerBlend.hermite(
+                space,
+                corner_q[j],
+                corner[j],
+                (start[0][j], start[1][j], start[2][j]),
+                (end[0][j], end[1][j], end[2][j]),
+                spans[i].b - ra[j],
+                2 * ra[j],
+            )
+            for j, i in enumerate(active)
+        ]
+        m = len(active)
+        blend_batch = BlendBatch(candidates)
+        rows = np.repeat(np.arange(m), u.size)
+        sigma = np.outer(2 * ra, u).ravel()
+        speed = np.linalg.norm(blend_batch.coordinates(rows, sigma, 1), axis=1)
+        slow = speed.reshape(m, -1).min(axis=1) < options.min_speed_ratio * np.minimum(
+            np.linalg.norm(start[1], axis=1), np.linalg.norm(end[1], axis=1)
         )
-        deviation = float(np.abs(blend.coordinates(u)[:, 2] - planned).max())
-        if deviation > options.max_heading_deviation:
-            r *= 0.95 * options.max_heading_deviation / deviation
-            continue
-        if problem is None:
-            return blend, collided
-        sigma, _ = blend.samples(options.check_step, robot_radius(problem))
-        if first_collision(problem, blend.configurations(sigma), options.check_step) is None:
-            return blend, collided
-        collided = True
-        r *= 0.5
-    return None, collided
+        half = ra[rows]
+        planned = np.where(
+            sigma <= half,
+            batch.coordinates(inc[rows], lengths[inc][rows] - half + np.minimum(sigma, half))[:, 2],
+            batch.coordinates(out[rows], np.maximum(sigma - half, 0.0))[:, 2],
+        )
+        theta = blend_batch.coordinates(rows, sigma)[:, 2]
+        deviation = np.abs(theta - planned).reshape(m, -1).max(axis=1)
+        wide = ~slow & (deviation > options.max_heading_deviation)
+        r[active[wide]] *= 0.95 * options.max_heading_deviation / deviation[wide]
+        fit = np.flatnonzero(~slow & ~wide)
+        hit = np.zeros(m, dtype=bool)
+        if problem is not None and fit.size:
+            fitting = BlendBatch([candidates[j] for j in fit])
+            srows, ssigma = batch_samples(fitting, options.check_step, robot_radius(problem))
+            hits = sample_collisions(
+                problem, fitting.configurations(srows, ssigma), options.check_step
+            )
+            hit[fit[np.unique(srows[hits])]] = True
+        for j in fit[~hit[fit]]:
+            blends[active[j]] = candidates[j]
+        collided = active[hit]
+        refused[collided] = True
+        tries[collided] += 1
+        r[collided] *= 0.5
+        again = wide | (hit & (tries[active] <= options.attempts))
+        active = active[again & (r[active] > 1e-6)]
+    refused &= np.array([b is None for b in blends])
+    return blends, refused
 
 
 def _turn(before: PathSpan, after: PathSpan, weight: float) -> TurnInPlace:
@@ -754,26 +555,25 @@ def build_root_curve(
 ) -> RootCurve:
     """The curve the character walks along ``path`` (see the module docstring).
 
-    With a ``problem``, blends are checked against its scene (:func:`first_collision`);
+    With a ``problem``, blends are checked against its scene (:func:`sample_collisions`);
     without one there is no scene to leave and blends are only bounded in heading.
     """
     options = options if options is not None else RootPathOptions()
     path, theta0 = as_root_path(path, root_joint, problem, options)
     spans = _spans(path, theta0)
     translation = path.space.nq == 2
-    bopt = options.blend
-    curve = RootCurve(path, [], resolution=options.resolution)
+    if translation:
+        blends, refused = [None] * (len(spans) - 1), np.zeros(len(spans) - 1, dtype=bool)
+    else:
+        blends, refused = _blend_corners(spans, options.blend, problem)
+    curve = RootCurve(path, [])
+    curve.refused_blends = int(refused.sum())
     section: list[RootPiece] = []
     cut_start = 0.0  # part of the current span taken by the blend at its start
     for i, span in enumerate(spans):
-        nxt = spans[i + 1] if i + 1 < len(spans) else None
-        blend = None
-        if nxt is not None and not translation and bopt.enabled:
-            r = min(bopt.radius, 0.5 * span.length, 0.5 * nxt.length)
-            blend, collided = _try_blend(span, nxt, r, bopt, problem)
-            curve.refused_blends += int(collided and blend is None)
+        blend = blends[i] if i < len(blends) else None
         end_cut = 0.5 * blend.length if blend is not None else 0.0
-        piece = _trimmed(span, cut_start, end_cut)
+        piece = span.trimmed(cut_start, end_cut)
         if piece is not None:
             section.append(piece)
         if blend is not None:
@@ -785,10 +585,10 @@ def build_root_curve(
         if section:
             curve.sections.append(section)
         section = []
-        if nxt is not None:
+        if i + 1 < len(spans):
             curve.stops += 1
             if translation:
-                turn = _turn(span, nxt, options.rotation_radius)
+                turn = _turn(span, spans[i + 1], options.rotation_radius)
                 if turn.length > 1e-9:
                     curve.sections.append([turn])
     if section:
@@ -800,15 +600,6 @@ def build_root_curve(
         curve.refused_blends,
     )
     return curve
-
-
-def _trimmed(span: PathSpan, head: float, tail: float) -> PathSpan | None:
-    """The span without its first ``head`` and last ``tail`` of parameter."""
-    a, b = span.a + head, span.b - tail
-    if b - a <= 1e-9:
-        return None
-    th = float(span.coordinates(np.array([head]))[0, 2])
-    return PathSpan(span.path, a, b, th)
 
 
 def refuse_collisions(
@@ -843,24 +634,15 @@ def check_root_path(
     waypoints = np.asarray(path.waypoints, dtype=float)
     n = len(waypoints)
     refuse_collisions(problem, waypoints, step, lambda i: f"root path waypoint {i} (of {n})")
-    knots = np.asarray(path.cumulative, dtype=float)
-    radius = robot_radius(problem)
-    samples, owner = [], []
-    for i in range(len(knots) - 1):
-        if knots[i + 1] - knots[i] <= 1e-9:
-            continue
-        span = PathSpan(path, knots[i], knots[i + 1], 0.0)
-        sigma, _ = span.samples(step, radius)
-        samples.append(span.configurations(sigma))
-        owner.append(np.full(len(sigma), i))
-    if samples:
-        segment = np.concatenate(owner)
-        refuse_collisions(
-            problem,
-            np.concatenate(samples),
-            step,
-            lambda i: f"root path between waypoints {segment[i]} and {segment[i] + 1} (of {n})",
-        )
+    knots, index = _distinct_knots(path)
+    segments = SpanBatch(PathSpan.spans(path, knots, None))
+    rows, sigma = batch_samples(segments, step, robot_radius(problem))
+    refuse_collisions(
+        problem,
+        segments.configurations(rows, sigma),
+        step,
+        lambda i: f"root path between waypoints {index[rows[i]]} and {index[rows[i] + 1]} (of {n})",
+    )
 
 
 def _name(problem: object) -> str:

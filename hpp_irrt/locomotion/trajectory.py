@@ -46,14 +46,8 @@ from toppra.constraint import DiscretizationType
 from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 
 from .errors import RootPathError, TrajectoryError
-from .root_path import (
-    RootCurve,
-    RootPathOptions,
-    RootPiece,
-    build_root_curve,
-    chunked,
-    root_space,
-)
+from .root_path import RootCurve, RootPathOptions, build_root_curve, root_space
+from .root_pieces import PieceBatch, RootPiece, chunked
 
 log = logging.getLogger(__name__)
 
@@ -164,13 +158,24 @@ class BodyAccelerationConstraint(toppra.constraint.LinearConstraint):
 
 
 class SectionPath(toppra.interpolator.AbstractGeometricPath):
-    """A section of the root curve as TOPPRA's geometric path: its pieces end to end."""
+    """A section of the root curve as TOPPRA's geometric path: its pieces end to end,
+    evaluated per kind in batches (:mod:`hpp_irrt.locomotion.root_pieces`)."""
 
     def __init__(self, pieces: list[RootPiece]) -> None:
         if not pieces:
             raise ValueError("a section needs at least one piece")
         self.pieces = pieces
         self.offsets = np.concatenate([[0.0], np.cumsum([p.length for p in pieces])])
+        kinds: dict[type, list[int]] = {}
+        for i, piece in enumerate(pieces):
+            kinds.setdefault(type(piece), []).append(i)
+        self._group = np.empty(len(pieces), dtype=int)
+        self._local = np.empty(len(pieces), dtype=int)
+        self._batches: list[PieceBatch] = []
+        for g, (kind, ids) in enumerate(kinds.items()):
+            self._batches.append(kind.batch_type([pieces[i] for i in ids]))
+            self._group[ids] = g
+            self._local[ids] = np.arange(len(ids))
 
     @property
     def length(self) -> float:
@@ -184,16 +189,19 @@ class SectionPath(toppra.interpolator.AbstractGeometricPath):
     def path_interval(self) -> np.ndarray:
         return np.array([0.0, self.length])
 
-    def _dispatch(self, s: np.ndarray, method: str, *args) -> np.ndarray:
+    def _dispatch(self, s, method: str, *args) -> np.ndarray:
         s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length)
         k = np.clip(np.searchsorted(self.offsets, s, side="right") - 1, 0, len(self.pieces) - 1)
-        parts = {}
-        for i in np.unique(k):
-            mask = k == i
-            parts[i] = (mask, getattr(self.pieces[i], method)(s[mask] - self.offsets[i], *args))
-        first = next(iter(parts.values()))[1]
-        out = np.empty((s.size, *first.shape[1:]))
-        for mask, values in parts.values():
+        sigma = s - self.offsets[k]
+        parts = []
+        for g, batch in enumerate(self._batches):
+            mask = self._group[k] == g
+            if mask.any():
+                parts.append(
+                    (mask, getattr(batch, method)(self._local[k[mask]], sigma[mask], *args))
+                )
+        out = np.empty((s.size, *parts[0][1].shape[1:]))
+        for mask, values in parts:
             out[mask] = values
         return out
 
@@ -314,7 +322,7 @@ class RootTrajectory:
         self._starts = np.array([s.start for s in sections])
         self.duration = float(sections[-1].start + sections[-1].duration)
         #: The geometric path ``(x, y, θ)`` the trajectory follows, densely (for drawing).
-        self.waypoints = waypoints if waypoints is not None or curve is None else curve.display()
+        self.waypoints = waypoints
         self.compute_time = 0.0
 
     @classmethod
@@ -452,7 +460,12 @@ def path_to_trajectory(
         law = _time_section(section, limits, options)
         sections.append(TimedSection(section, law, t0))
         t0 += law.duration
-    traj = RootTrajectory(sections, curve)
+    step = options.path.resolution
+    drawn = []
+    for section in sections:
+        n = int(np.ceil(section.path.length / step)) + 1
+        drawn.append(section.path(np.linspace(0.0, section.path.length, n)))
+    traj = RootTrajectory(sections, curve, np.concatenate(drawn))
     traj.compute_time = time.perf_counter() - start
     log.info(
         "PATH_TO_TRAJ: %.2f of path, %d section(s), %d blend(s) -> %.2f s of motion (%.1f ms)",

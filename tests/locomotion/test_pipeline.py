@@ -13,7 +13,8 @@ import pytest
 from hpp_irrt import CollisionChecker, Path, RandomShortcut, RRTConnect, load_problem
 from hpp_irrt.locomotion import RootPathError, RootTrajectory, animate, path_to_trajectory
 from hpp_irrt.locomotion.animation import Animation
-from hpp_irrt.locomotion.root_path import chunked, samples_by_displacement, to_planar
+from hpp_irrt.locomotion.root_path import samples_by_displacement, to_planar
+from hpp_irrt.locomotion.root_pieces import chunked
 from hpp_irrt.optimizers import RandomShortcutOptions
 
 from .conftest import check_limits

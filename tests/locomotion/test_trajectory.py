@@ -17,11 +17,11 @@ from hpp_irrt.locomotion.root_path import (
     BlendOptions,
     RootPathOptions,
     as_root_path,
-    chunked,
     root_path_xytheta,
     root_space,
     to_planar,
 )
+from hpp_irrt.locomotion.root_pieces import chunked
 from hpp_irrt.locomotion.trajectory import TrajectoryOptions
 
 from .conftest import check_limits, distance_to_polyline
