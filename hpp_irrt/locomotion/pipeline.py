@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from .animation import Animation
 from .controller import ControllerOptions, LocomotionController
@@ -29,6 +30,9 @@ from .root_path import (
 )
 from .trajectory import LocomotionLimits, RootTrajectory, TrajectoryOptions, path_to_trajectory
 
+if TYPE_CHECKING:  # pragma: no cover
+    from ..problem import Problem
+
 log = logging.getLogger(__name__)
 
 
@@ -43,7 +47,7 @@ class AnimateOptions:
 
 
 def check_trajectory(
-    trajectory: RootTrajectory, problem: object, options: RootPathOptions | None = None
+    trajectory: RootTrajectory, problem: Problem, options: RootPathOptions | None = None
 ) -> None:
     """Refuse a timed root trajectory that is not collision free in ``problem``'s scene
     (samples at most ``options.blend.check_step`` of robot-point displacement apart)."""
@@ -69,7 +73,7 @@ def animate(
     options: AnimateOptions | None = None,
     root_joint: str | None = None,
     controller: LocomotionController | None = None,
-    problem: object | None = None,
+    problem: Problem | None = None,
 ) -> Animation:
     """Walking animation of the ``human`` model along a planar root path.
 

@@ -18,31 +18,39 @@ Coordinates
     ``(Δx, Δy, Δθ)``), so θ is never read off a ``(cos, sin)`` pair; configurations of blends
     come from ``integrate``.
 
-Pieces
+Pieces (:mod:`hpp_irrt.locomotion.root_pieces`)
     * :class:`PathSpan` — a part ``[a, b]`` of the path with a continuous tangent: ``p(σ)``
       is the path at ``a + σ``, evaluated with the path's own ``eval_many`` (the planner's
       geodesic), θ included; corners are found with its ``derivative`` on both sides of
-      each waypoint. For a ``translation2d`` root the heading is the
-      direction of the tangent (the cylinder is symmetric).
+      each waypoint. For a ``translation2d`` root the heading is the direction of the
+      tangent (the cylinder is symmetric).
     * :class:`CornerBlend` — at a corner (the tangent jumps), the part ``[s_k − r, s_k + r]``
       is replaced by the quintic Hermite curve matching position, first and second
       derivatives of the path at both ends (so curvature is continuous). It is kept only if
       it deviates from the planned heading by at most ``max_heading_deviation`` (compared at
-      the same path parameter) and passes :func:`first_collision`; else its radius is halved,
-      and after ``attempts`` halvings the character stops at the corner.
+      the same path parameter; the radius is scaled down until it does) and, given a
+      problem, passes :func:`sample_collisions`; a colliding blend's radius is halved, and
+      after ``attempts`` halvings the character stops at the corner instead.
     * :class:`TurnInPlace` — at a corner of a ``translation2d`` path: stop, turn by the short
       way to the next direction, go on.
 
     Pieces joined with a continuous tangent form a *section*; the character stops between
     sections (unblended corners, turns in place) and at both ends.
 
+Free space
+    :func:`sample_collisions` is the one check of the walked curve against the scene
+    (certified: samples at most ``check_step`` of robot-point displacement apart, margin
+    ``check_step/2``). :func:`check_root_path` refuses a root path that fails it, naming the
+    first colliding waypoint (or the two waypoints around the first colliding sample), its
+    configuration and the colliding pair.
+
 Checks (:class:`RootPathError`): fewer than two waypoints, NaN/inf, ``(cos, sin)`` pairs off
-the unit circle, a jump, zero total length, a root path whose space is not a walking root. A
-planner's path may legitimately have long straight segments (after shortcutting), so a *jump*
-is a step that stands out: longer (in ``ds = sqrt(dx² + dy² + (r·dθ)²)``) than ``jump_ratio``
-times the median step of the path and than ``min_jump`` metres, or longer than ``max_step``
-metres, or a rotation of ``max_turn`` (π) or more between two waypoints (its direction is
-ambiguous).
+the unit circle, zero total length, a root path whose space is not a walking root, and — for
+an array given without a problem, which nothing else checks — a jump. Paths may legitimately
+have long straight segments (after shortcutting), so a *jump* is a step that stands out:
+longer (in ``ds = sqrt(dx² + dy² + (r·dθ)²)``) than ``jump_ratio`` times the median step of
+the path and than ``min_jump`` metres, or longer than ``max_step`` metres, or a rotation of
+``max_turn`` (π) or more between two waypoints (its direction is ambiguous).
 """
 
 from __future__ import annotations
@@ -50,6 +58,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -69,6 +78,9 @@ from .root_pieces import (
     TurnInPlace,
     chunked,
 )
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..problem import Problem
 
 log = logging.getLogger(__name__)
 
@@ -187,9 +199,14 @@ def heading_from_translation(xy: np.ndarray) -> np.ndarray:
 
 
 def root_path_xytheta(
-    path: object, root_joint: str | None = None, options: RootPathOptions | None = None
+    path: object,
+    root_joint: str | None = None,
+    options: RootPathOptions | None = None,
+    check_jumps: bool = True,
 ) -> np.ndarray:
-    """Validated ``(N, 3)`` ``(x, y, θ)`` waypoints (θ unwrapped) of any accepted input."""
+    """Validated ``(N, 3)`` ``(x, y, θ)`` waypoints (θ unwrapped) of any accepted input;
+    ``check_jumps=False`` skips the jump heuristic (for paths that are continuous by
+    construction or checked against a scene)."""
     options = options if options is not None else RootPathOptions()
     if root_joint is not None and root_joint not in ("planar", "translation2d"):
         raise RootPathError(
@@ -240,7 +257,7 @@ def root_path_xytheta(
         options.max_step, max(options.min_jump, options.jump_ratio * float(np.median(step)))
     )
     jump = (step > limit) | (rot >= options.max_turn - 1e-9)
-    if jump.any():
+    if check_jumps and jump.any():
         i = int(np.where(jump)[0][0])
         raise RootPathError(
             f"root path jumps between waypoints {i} and {i + 1}: {trans[i]:.3f} m and "
@@ -268,7 +285,7 @@ def _is_path(obj: object) -> bool:
 def as_root_path(
     path: object,
     root_joint: str | None = None,
-    problem: object | None = None,
+    problem: Problem | None = None,
     options: RootPathOptions | None = None,
 ) -> tuple[object, float | None]:
     """The planner-style path to follow, and the initial heading to keep (arrays given as
@@ -277,7 +294,10 @@ def as_root_path(
     space = getattr(problem, "space", None)
     if root_joint is None and problem is not None:
         root_joint = getattr(problem, "root_joint", None)
-    xyt = root_path_xytheta(path, root_joint=root_joint, options=options)
+    # A planner's path is continuous by construction, and with a problem the free-space
+    # check refuses what a jump would hide: the jump heuristic is for bare arrays only.
+    bare = not _is_path(path) and problem is None
+    xyt = root_path_xytheta(path, root_joint=root_joint, options=options, check_jumps=bare)
     if _is_path(path):
         nq = path.space.nq
         if space is not None and space.nq != nq:
@@ -305,7 +325,7 @@ def as_root_path(
 # -- free space -----------------------------------------------------------------------------
 
 
-def sample_collisions(problem: object, configurations: np.ndarray, step: float) -> np.ndarray:
+def sample_collisions(problem: Problem, configurations: np.ndarray, step: float) -> np.ndarray:
     """Which samples of a curve are not collision free (boolean per row).
 
     The one place where the walked root curve is checked against the scene (to be replaced
@@ -321,13 +341,13 @@ def sample_collisions(problem: object, configurations: np.ndarray, step: float) 
     return checker.collisions(np.atleast_2d(configurations))
 
 
-def first_collision(problem: object, configurations: np.ndarray, step: float) -> int | None:
+def first_collision(problem: Problem, configurations: np.ndarray, step: float) -> int | None:
     """Index of the first sample that :func:`sample_collisions` flags, or ``None``."""
     bad = np.flatnonzero(sample_collisions(problem, configurations, step))
     return int(bad[0]) if bad.size else None
 
 
-def collision_detail(problem: object, q: np.ndarray, step: float) -> str:
+def collision_detail(problem: Problem, q: np.ndarray, step: float) -> str:
     """What makes ``q`` fail :func:`first_collision`: the colliding pairs or the clearance."""
     checker = CollisionChecker(problem.space, problem.geometry_model, 0.0, 1)
     pairs = checker.colliding_pairs(q)
@@ -351,7 +371,7 @@ def point_displacements(coords: np.ndarray, radius: float) -> np.ndarray:
     return out
 
 
-def robot_radius(problem: object) -> float:
+def robot_radius(problem: Problem) -> float:
     """Horizontal radius (m) of the problem's robot about its root joint."""
     return float(getattr(problem, "radius", 0.0))
 
@@ -466,7 +486,7 @@ def _distinct_knots(path: object) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _blend_corners(
-    spans: list[PathSpan], options: BlendOptions, problem: object | None
+    spans: list[PathSpan], options: BlendOptions, problem: Problem | None
 ) -> tuple[list[CornerBlend | None], np.ndarray]:
     """A blend (or ``None``) at each corner between consecutive spans, and whether each
     corner's blends were refused for colliding. All corners are processed together, round
@@ -550,7 +570,7 @@ def _turn(before: PathSpan, after: PathSpan, weight: float) -> TurnInPlace:
 def build_root_curve(
     path: object,
     root_joint: str | None = None,
-    problem: object | None = None,
+    problem: Problem | None = None,
     options: RootPathOptions | None = None,
 ) -> RootCurve:
     """The curve the character walks along ``path`` (see the module docstring).
@@ -603,7 +623,7 @@ def build_root_curve(
 
 
 def refuse_collisions(
-    problem: object, configurations: np.ndarray, step: float, where: Callable[[int], str]
+    problem: Problem, configurations: np.ndarray, step: float, where: Callable[[int], str]
 ) -> None:
     """Raise :class:`RootPathError` at the first of ``configurations`` (samples of a curve,
     see :func:`first_collision`) that is not collision free; ``where(i)`` names sample ``i``."""
@@ -618,7 +638,7 @@ def refuse_collisions(
 
 def check_root_path(
     path: object,
-    problem: object,
+    problem: Problem,
     root_joint: str | None = None,
     options: RootPathOptions | None = None,
 ) -> None:
@@ -645,6 +665,6 @@ def check_root_path(
     )
 
 
-def _name(problem: object) -> str:
+def _name(problem: Problem) -> str:
     name = getattr(problem, "name", None)
     return f"{name}: " if name else ""

@@ -37,6 +37,7 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import toppra
@@ -48,6 +49,9 @@ from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 from .errors import RootPathError, TrajectoryError
 from .root_path import RootCurve, RootPathOptions, build_root_curve, root_space
 from .root_pieces import PieceBatch, RootPiece, chunked
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..problem import Problem
 
 log = logging.getLogger(__name__)
 
@@ -231,15 +235,12 @@ class SectionPath(toppra.interpolator.AbstractGeometricPath):
         return np.concatenate(grid)
 
 
-@dataclass(frozen=True)
 class TimeLaw:
     """``s(t)`` through grid points ``s_i`` reached at path speeds ``ṡ_i``, with constant
     ``s̈`` between grid points (TOPPRA's ``ParametrizeConstAccel``)."""
 
-    s: np.ndarray
-    sd: np.ndarray
-
-    def __post_init__(self) -> None:
+    def __init__(self, s: np.ndarray, sd: np.ndarray) -> None:
+        self.s, self.sd = np.asarray(s, dtype=float), np.asarray(sd, dtype=float)
         ds = np.diff(self.s)
         mean = self.sd[:-1] + self.sd[1:]
         if np.any(mean <= 0):
@@ -247,9 +248,8 @@ class TimeLaw:
             raise TrajectoryError(
                 f"TOPPRA stopped the root inside the path (at s = {self.s[i]:.3f}): no motion"
             )
-        dt = 2.0 * ds / mean
-        object.__setattr__(self, "t", np.concatenate([[0.0], np.cumsum(dt)]))
-        object.__setattr__(self, "sdd", (self.sd[1:] ** 2 - self.sd[:-1] ** 2) / (2.0 * ds))
+        self.t = np.concatenate([[0.0], np.cumsum(2.0 * ds / mean)])
+        self.sdd = (self.sd[1:] ** 2 - self.sd[:-1] ** 2) / (2.0 * ds)
 
     @property
     def duration(self) -> float:
@@ -438,7 +438,7 @@ def path_to_trajectory(
     limits: LocomotionLimits | None = None,
     options: TrajectoryOptions | None = None,
     root_joint: str | None = None,
-    problem: object | None = None,
+    problem: Problem | None = None,
 ) -> RootTrajectory:
     """PATH_TO_TRAJ: the time-optimal trajectory along a root path under body-frame limits.
 

@@ -249,6 +249,19 @@ def test_sparse_shortcut_path_is_not_a_jump():
     check_limits(traj, LIMITS)
 
 
+def test_a_long_segment_of_a_path_is_not_a_jump():
+    """Short steps then a 3 m shortcut: a jump for a bare array, not for a planner's path."""
+    xyt = np.vstack(
+        [np.column_stack([0.05 * np.arange(30), np.zeros(30), np.zeros(30)]), [[4.45, 0.0, 0.0]]]
+    )
+    with pytest.raises(RootPathError, match="jumps between waypoints 29 and 30"):
+        path_to_trajectory(xyt, LIMITS)
+    path, _ = as_root_path(xyt[:2])
+    planned = type(path)(path.space, to_planar(xyt))
+    traj = path_to_trajectory(planned, LIMITS)
+    assert traj(np.array([traj.duration]))[0] == pytest.approx(xyt[-1], abs=1e-9)
+
+
 def test_timed_samples_validation():
     with pytest.raises(RootPathError, match="increase strictly"):
         RootTrajectory.from_samples(np.array([0.0, 1.0, 1.0]), np.zeros((3, 3)))
