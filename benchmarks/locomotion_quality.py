@@ -1,6 +1,7 @@
 """Locomotion quality: how the character walks through the apartment, per planning variant.
 
     python benchmarks/locomotion_quality.py [--seeds 20] [--time-limit 30] [--rounds 100]
+                                           [--threads N]
 
 For every variant and seed: plan, PATH_TO_TRAJ (the planned path followed exactly, validated
 corner blends), ANIMATE, then measure (``hpp_irrt.locomotion.metrics``): planning time,
@@ -158,6 +159,11 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=20)
     parser.add_argument("--time-limit", type=float, default=30.0, help="planning, seconds")
     parser.add_argument("--rounds", type=int, default=100, help="RandomShortcut rounds")
+    parser.add_argument(
+        "--threads",
+        type=int,
+        help="collision threads (default: all cores; 1 is faster on a loaded machine)",
+    )
     args = parser.parse_args()
     logging.basicConfig(level=logging.WARNING)
     settings = Settings(args.time_limit, args.rounds)
@@ -167,6 +173,8 @@ def main() -> None:
     missing: dict[str, str] = {}
     for variant in VARIANTS:
         problem = load_problem(variant.problem)
+        if args.threads:
+            problem.checker.threads = args.threads
         runs = []
         for seed in range(args.seeds):
             try:

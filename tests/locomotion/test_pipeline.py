@@ -49,9 +49,16 @@ def walk(problem, controller, seed: int) -> Walk:
     return Walk(seed, path, trajectory, animation)
 
 
+def single_threaded(problem):
+    """One collision thread: verdicts do not depend on it, and on a shared 2-core machine
+    two-thread batches made planning ~5x slower."""
+    problem.checker.threads = 1
+    return problem
+
+
 @pytest.fixture(scope="module")
 def apartment():
-    return load_problem("apartment")
+    return single_threaded(load_problem("apartment"))
 
 
 @pytest.fixture(scope="module")
@@ -129,7 +136,7 @@ def test_a_colliding_root_trajectory_is_not_animated(apartment, controller):
 
 def test_cylinder_walks_face_their_way_and_stay_free(controller):
     """translation2d root: heading along the walking direction, turns in place at corners."""
-    problem = load_problem("apartment_2d")
+    problem = single_threaded(load_problem("apartment_2d"))
     free = CollisionChecker(problem.space, problem.geometry_model, 0.0)
     for seed in range(2):
         w = walk(problem, controller, seed)
