@@ -186,7 +186,8 @@ def main() -> None:
             rows[variant.name] = runs
     print(
         f"apartment, {args.seeds} seeds, time limit {args.time_limit:g} s, shortcut rounds "
-        f"{args.rounds}: median [min–max] over the solved seeds\n"
+        f"{args.rounds}, collision threads {args.threads or 'all'}: median [min–max] over the "
+        "solved seeds\n"
     )
     print_table(rows, args.seeds, missing)
 
