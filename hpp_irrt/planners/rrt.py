@@ -31,12 +31,16 @@ class RRTOptions:
         goal_bias: probability that a sample is the goal.
         batch_size: iterations per ``step()`` (samples processed together).
         try_direct: whether the first step tries the direct local path to the goal.
+        goal_radius: new nodes this close to the goal (under the planner's distance) try the
+            local path to it; ``None``: ε, or 3ε with a steering method whose extensions
+            arrive at a sample's position rather than its configuration (Bézier).
     """
 
     extend_step: float | None = None
     goal_bias: float = 0.05
     batch_size: int = 32
     try_direct: bool = True
+    goal_radius: float | None = None
 
 
 class RRT(Planner):
@@ -82,7 +86,10 @@ class RRT(Planner):
         goal = self.query.goal
         if goal is None:
             return None
-        close = new[tree.goal_distance[new] <= self.extend_step]
+        radius = self.options.goal_radius
+        if radius is None:
+            radius = self.extend_step * (3.0 if self.steering.free_headings else 1.0)
+        close = new[tree.goal_distance[new] <= radius]
         if close.size == 0:
             return None
         paths, joined = self.steering.steer(

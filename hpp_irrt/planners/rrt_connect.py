@@ -73,21 +73,38 @@ class RRTConnect(Planner):
             return None
         Q_new = tree_a.nodes[new]
         near, _ = tree_b.nearest_many(Q_new)
-        paths, joinable, exact = self.tree_steering(b).toward(tree_b.nodes[near], Q_new)
+        steering_b = self.tree_steering(b)
+        if steering_b.free_headings:  # joins exact; growth toward the new nodes' positions
+            joined = self._join_exact(a, tree_a, new, tree_b, near)
+            if joined is not None:
+                return joined
+        paths, joinable, exact = steering_b.toward(tree_b.nodes[near], Q_new)
         tried = np.flatnonzero(joinable)
         paths, near_tried, new_tried = paths.take(tried), near[tried], new[tried]
         result = self.validation.validate(paths)
         joined = np.flatnonzero(result.valid & exact[tried])
         if joined.size:
-            k = int(joined[0])
-            link = paths.take(np.array([k]))
-            if a == 0:  # tree b grows from the goal: its link runs goal-wards reversed
-                return self.join(
-                    tree_a, int(new_tried[k]), link.reversed(), tree_b, int(near_tried[k])
-                )
-            return self.join(tree_b, int(near_tried[k]), link, tree_a, int(new_tried[k]))
+            return self._joined(a, tree_a, tree_b, paths, near_tried, new_tried, int(joined[0]))
         self._grow_along(tree_b, near_tried, paths, result.t)
         return None
+
+    def _join_exact(self, a, tree_a, new, tree_b, near) -> Path | None:
+        """Exact local paths from tree b's nearest nodes to tree a's new nodes, if valid."""
+        paths, ok = self.tree_steering(1 - a).steer(tree_b.nodes[near], tree_a.nodes[new])
+        tried = np.flatnonzero(ok)
+        if tried.size == 0:
+            return None
+        paths = paths.take(tried)
+        valid = np.flatnonzero(self.validation.validate(paths).valid)
+        if valid.size == 0:
+            return None
+        return self._joined(a, tree_a, tree_b, paths, near[tried], new[tried], int(valid[0]))
+
+    def _joined(self, a, tree_a, tree_b, paths, near, new, k: int) -> Path:
+        link = paths.take(np.array([k]))
+        if a == 0:  # tree b grows from the goal: its link runs goal-wards reversed
+            return self.join(tree_a, int(new[k]), link.reversed(), tree_b, int(near[k]))
+        return self.join(tree_b, int(near[k]), link, tree_a, int(new[k]))
 
     def _grow_along(
         self, tree: Tree, near: np.ndarray, paths: LocalPaths, valid_length: np.ndarray

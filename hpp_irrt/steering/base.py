@@ -28,6 +28,8 @@ class SteeringMethod(ABC):
     kind: str = "steering"
     #: parameters per local path stored by trees (``LocalPaths.n_params``)
     n_params: int = 0
+    #: whether :meth:`toward` may end away from the sample's own configuration
+    free_headings: bool = False
 
     def __init__(self, space: ConfigurationSpace) -> None:
         self.space = space
@@ -93,6 +95,7 @@ class ReversedSteering(SteeringMethod):
         super().__init__(base.space)
         self.base = base
         self.kind, self.n_params = base.kind, base.n_params
+        self.free_headings = base.free_headings
 
     def steer(self, Q0, Q1):
         paths, ok = self.base.steer(Q1, Q0)

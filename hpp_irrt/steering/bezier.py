@@ -56,12 +56,16 @@ class BezierOptions:
         handle: handle length as a fraction of the chord ``‖p1 − p0‖``.
         backward: whether backward curves (``d = −1``) may be used.
         backward_cost: length factor of backward walking (≥ 1; default ``v_f/v_b`` = 3).
+        free_sample_heading: trees extend toward a sample's *position*, arriving along the
+            chord (a walker heads for a place, not a pose), rather than toward its sampled
+            heading; joins (to the goal, between trees, shortcuts) stay exact.
     """
 
     max_curvature: float = 1.0 / 0.75
     handle: float = 1.0 / 3.0
     backward: bool = True
     backward_cost: float = 3.0
+    free_sample_heading: bool = True
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.max_curvature) and self.max_curvature > 0):
@@ -329,6 +333,7 @@ class BezierSteering(SteeringMethod):
         space.require_planar_root("Bézier steering (use steering 'straight' otherwise)")
         super().__init__(space)
         self.options = options or BezierOptions()
+        self.free_headings = self.options.free_sample_heading
 
     def _curves(self, Q0: np.ndarray, Q1: np.ndarray, d: float) -> BezierPaths:
         p0, p1 = Q0[:, :2], Q1[:, :2]
@@ -401,6 +406,8 @@ class BezierSteering(SteeringMethod):
         """
         paths, ok = self.steer(Q0, Q1)
         exact = ok.copy()
+        if self.options.free_sample_heading:
+            ok = np.zeros_like(ok)
         chord = Q1[:, :2] - Q0[:, :2]
         norm = np.linalg.norm(chord, axis=1, keepdims=True)
         heading = chord / np.where(norm > 0, norm, 1.0)
@@ -421,7 +428,7 @@ class BezierSteering(SteeringMethod):
             use = retry[best_ok]
             P[use], d[use], turn[use] = best_P[best_ok], best_d[best_ok], 0.0
             ok[use] = True
-        spin = np.flatnonzero(~ok | (behind & ~exact)) if free_end else np.zeros(0, int)
+        spin = np.flatnonzero(~ok | behind) if free_end else np.zeros(0, int)
         spin = spin[norm[spin, 0] > 0]
         if spin.size:
             turns = self.turns(Q0[spin], heading[spin])
@@ -450,4 +457,5 @@ class BezierSteering(SteeringMethod):
             "handle": self.options.handle,
             "backward": self.options.backward,
             "backward_cost": self.options.backward_cost,
+            "free_sample_heading": self.options.free_sample_heading,
         }
