@@ -15,7 +15,7 @@ import time
 from collections.abc import Sequence
 
 from ..errors import HppIrrtError
-from . import animate, bench, interactive, plan, replay
+from . import animate, bench, interactive, locomotion, plan, replay
 from .common import (
     EXIT_BAD_INPUT,
     EXIT_CODES_HELP,
@@ -28,7 +28,7 @@ from .common import (
 log = logging.getLogger("hpp_irrt.cli")
 
 #: The subcommand modules, in the order of ``--help``.
-SUBCOMMANDS = (plan, interactive, replay, animate, bench)
+SUBCOMMANDS = (plan, interactive, replay, animate, locomotion, bench)
 
 
 def build_parser() -> argparse.ArgumentParser:

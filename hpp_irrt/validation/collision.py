@@ -44,6 +44,10 @@ def history_free(geometry_data: pin.GeometryData, security_margin: float) -> Non
             request.enable_cached_gjk_guess = False
 
 
+#: batches smaller than this are checked on one thread
+PARALLEL_MIN = 256
+
+
 @dataclass
 class CollisionStats:
     """Counters of the checks performed (configurations, not pairs) and time inside them."""
@@ -158,7 +162,10 @@ class CollisionChecker:
         if len(Q) == 0:
             return np.zeros(0, dtype=bool)
         start = time.perf_counter()
-        threads = min(self.threads, self.n_threads)
+        # small batches on one thread: OpenMP's start-up and busy-waiting cost more than the
+        # checks (measured 11 µs/check on 1 thread against 50–460 µs on 2 for batches of 32
+        # on a loaded 2-core machine), and they steal the core of the device loop
+        threads = min(self.threads, self.n_threads) if len(Q) >= PARALLEL_MIN else 1
         hits = pin.computeCollisionsInParallel(threads, self.pool, np.asfortranarray(Q.T), True)
         self.stats.seconds += time.perf_counter() - start
         self.stats.checks += len(Q)
