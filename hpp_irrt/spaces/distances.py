@@ -96,6 +96,11 @@ class Distance(ABC):
         O(N) distance evaluations per query)."""
         return None
 
+    def lower_pairwise(self, A: np.ndarray, B: np.ndarray) -> np.ndarray | None:
+        """A cheap lower bound of ``pairwise(A, B)**2`` (``None``: none) — what a brute-force
+        scan uses to compute exact distances for a few candidates only."""
+        return None
+
     def reversed(self) -> Distance:
         """The distance ``d'(a → b) = d(b → a)`` (itself when symmetric)."""
         return self if self.symmetric else ReversedDistance(self)
@@ -122,6 +127,10 @@ class ReversedDistance(Distance):
 
     def embedding(self, Q, all_signs):
         return self.base.embedding(Q, all_signs)
+
+    def lower_pairwise(self, A, B):
+        low = self.base.lower_pairwise(B, A)
+        return None if low is None else low.T
 
     def reversed(self) -> Distance:
         return self.base
@@ -200,6 +209,20 @@ class WeightedDistance(Distance):
             d2 = d2 + w2 * theta * theta
         return np.sqrt(d2)
 
+    def lower_pairwise(self, A, B):
+        """``‖W·Δx‖² + Σ 8w²(1 − |a·b|) + Σ 2w²(1 − cos Δθ) ≤ d²`` (``arccos(x)² ≥ 2(1 − x)``),
+        vector parts exact, rotation parts from dot products (matrix products)."""
+        A, B = np.atleast_2d(A), np.atleast_2d(B)
+        idx = self._vector_idx
+        diff = (B[None, :, idx] - A[:, None, idx]) * self._vector_w
+        low = (diff * diff).sum(-1)
+        w2 = self.rotation_weight**2
+        for iq in self._so3:
+            low += 8.0 * w2 * (1.0 - np.abs(A[:, iq : iq + 4] @ B[:, iq : iq + 4].T))
+        for iq in self._so2:
+            low += 2.0 * w2 * (1.0 - A[:, iq : iq + 2] @ B[:, iq : iq + 2].T)
+        return np.maximum(low, 0.0)
+
     def embedding(self, Q, all_signs):
         if len(self._so3) > 1:
             return None  # 2^k sign copies for k quaternions: not worth it
@@ -276,6 +299,14 @@ class ForwardDistance(Distance):
         back = self.backward * np.minimum(f, 0.0)
         d2 = np.maximum(f, 0.0) ** 2 + back * back + (self.lateral * lat) ** 2
         return np.sqrt(d2 + (self.rotation_weight * theta) ** 2)
+
+    def lower_pairwise(self, A, B):
+        A, B = np.atleast_2d(A), np.atleast_2d(B)
+        m = min(1.0, self.backward, self.lateral)
+        diff = B[None, :, :2] - A[:, None, :2]
+        cos = A[:, 2:4] @ B[:, 2:4].T
+        low = m * m * (diff * diff).sum(-1) + 2.0 * self.rotation_weight**2 * (1.0 - cos)
+        return np.maximum(low, 0.0)
 
     def embedding(self, Q, all_signs):
         Q = np.atleast_2d(Q)

@@ -3,10 +3,12 @@
 A query asks for the node ``n`` minimising ``d(n → x)`` (the cost of reaching ``x`` from the
 tree). Distances with a *lower-bounding embedding* ``e`` (``‖e(a) − e(b)‖ ≤ d``, see
 :mod:`hpp_irrt.spaces.distances`) are searched through KD-trees (``scipy.spatial.cKDTree``)
-over the embedded nodes: the ``k`` embedded neighbours of ``e(x)`` give candidates whose exact
-distances are computed; every other node is at least the ``k``-th embedding distance away,
-so the best candidate is proved nearest when it beats that bound, and a ball query of the
-best distance settles the other cases. Answers are exact, equal to a brute-force scan.
+over the embedded nodes: the embedded nearest node gives an upper bound ``U`` (its exact
+distance); every node nearer than ``U`` lies within ``U`` in the embedding, so a ball query
+of radius ``U`` returns all the candidates, whose exact distances settle the answer.
+Answers are exact, equal to a brute-force scan. The scan itself (small trees, and the newest
+nodes) computes exact distances only where a cheap lower bound (dot products) does not rule
+a node out.
 
 Growing trees: the logarithmic method (Bentley & Saxe 1980). Nodes go to a small buffer
 searched by brute force; a full buffer becomes a KD-tree block, and blocks of equal size
@@ -47,13 +49,11 @@ class NearestNeighbours:
     Args:
         distance: the distance ranking nodes (``d(node → query)``).
         buffer: nodes searched by brute force before they are indexed in a block.
-        candidates: embedded neighbours fetched per query and block.
     """
 
-    def __init__(self, distance: Distance, buffer: int = 512, candidates: int = 4) -> None:
+    def __init__(self, distance: Distance, buffer: int = 512) -> None:
         self.distance = distance
         self.buffer = int(buffer)
-        self.candidates = int(candidates)
         self.enabled = distance.embedding(np.zeros((1, distance.space.nq)), False) is not None
         self._blocks: list[_Block] = []
 
@@ -72,47 +72,58 @@ class NearestNeighbours:
             self._blocks.append(_Block(self.distance, nodes, start, stop))
 
     def _scan(self, Q: np.ndarray, nodes: np.ndarray, offset: int) -> tuple[np.ndarray, np.ndarray]:
-        D = self.distance.pairwise(nodes, Q)  # (N, K): d(node → query)
-        idx = np.argmin(D, axis=0)
-        return idx + offset, D[idx, np.arange(len(Q))]
+        """Brute force: exact distances where a cheap lower bound does not rule a node out."""
+        low = self.distance.lower_pairwise(nodes, Q)  # (N, K) squared lower bounds
+        if low is None:
+            D = self.distance.pairwise(nodes, Q)  # (N, K): d(node → query)
+            idx = np.argmin(D, axis=0)
+            return idx + offset, D[idx, np.arange(len(Q))]
+        k = np.arange(len(Q))
+        guess = np.argmin(low, axis=0)
+        bound = self.distance.rows(nodes[guess], Q)
+        limit = bound * bound * (1 + 1e-9) + 1e-12
+        rows, cols = np.nonzero(low <= limit[None, :])
+        d = self.distance.rows(nodes[rows], Q[cols])
+        order = np.lexsort((rows, d, cols))  # per query: nearest first, ties by index
+        first = order[np.r_[True, cols[order][1:] != cols[order][:-1]]]
+        idx, best = guess.copy(), bound.copy()
+        idx[cols[first]], best[cols[first]] = rows[first], d[first]
+        return idx + offset, best[k]
 
     def nearest(self, Q: np.ndarray, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Index of and exact distance to the nearest row of ``nodes`` for each row of ``Q``."""
+        """Index of and exact distance to the nearest row of ``nodes`` for each row of ``Q``.
+
+        The buffer's scan and each block's embedded nearest give an upper bound ``U`` per
+        query; every node nearer than ``U`` lies within ``U`` in the embedding, so one ball
+        query per block (all queries at once) returns every remaining candidate."""
         Q = np.atleast_2d(Q)
         self._refresh(nodes)
         if not self._blocks:
             return self._scan(Q, nodes, 0)
-        rows = np.arange(len(Q))
         embedded, _ = self.distance.embedding(Q, all_signs=False)
-        best = np.full(len(Q), np.inf)
-        idx = np.zeros(len(Q), dtype=np.int64)
-        bounds = []
-        for block in self._blocks:
-            k = min(self.candidates, len(block.owner))
-            bound, point = block.kd.query(embedded, k=k)
-            bound, point = bound.reshape(len(Q), k), point.reshape(len(Q), k)
-            owners = block.owner[point]
-            d = self.distance.rows(nodes[owners.ravel()], np.repeat(Q, k, axis=0))
-            d = d.reshape(len(Q), k)
-            j = np.argmin(d, axis=1)
-            better = d[rows, j] < best
-            idx[better], best[better] = owners[rows, j][better], d[rows, j][better]
-            bounds.append(bound[:, -1])
         if self.indexed < len(nodes):
-            recent_idx, recent = self._scan(Q, nodes[self.indexed :], self.indexed)
-            better = recent < best
-            idx[better], best[better] = recent_idx[better], recent[better]
-        # a node of a block other than the candidates is at least that block's bound away
-        for block, bound in zip(self._blocks, bounds, strict=True):
-            for r in np.flatnonzero(best > bound):
-                ball = block.kd.query_ball_point(embedded[r], best[r] * (1 + 1e-9) + 1e-12)
-                if not ball:
-                    continue
-                candidates = np.unique(block.owner[ball])
-                dc = self.distance.from_many(nodes[candidates], Q[r])
-                c = int(np.argmin(dc))
-                if dc[c] < best[r]:
-                    idx[r], best[r] = candidates[c], dc[c]
+            idx, best = self._scan(Q, nodes[self.indexed :], self.indexed)
+        else:
+            idx, best = np.zeros(len(Q), dtype=np.int64), np.full(len(Q), np.inf)
+        for block in self._blocks:
+            _, point = block.kd.query(embedded, k=1)
+            owners = block.owner[point]
+            d = self.distance.rows(nodes[owners], Q)
+            better = d < best
+            idx[better], best[better] = owners[better], d[better]
+        for block in self._blocks:
+            balls = block.kd.query_ball_point(embedded, best * (1 + 1e-9) + 1e-12)
+            counts = np.fromiter((len(b) for b in balls), dtype=np.int64, count=len(Q))
+            if not counts.any():
+                continue
+            rows = np.repeat(np.arange(len(Q)), counts)
+            owners = block.owner[np.concatenate([np.asarray(b, dtype=np.int64) for b in balls])]
+            d = self.distance.rows(nodes[owners], Q[rows])
+            order = np.lexsort((owners, d, rows))
+            first = order[np.r_[True, rows[order][1:] != rows[order][:-1]]]
+            better = d[first] < best[rows[first]]
+            r = rows[first][better]
+            idx[r], best[r] = owners[first][better], d[first][better]
         return idx, best
 
     def k_nearest(self, q: np.ndarray, k: int, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
