@@ -6,14 +6,22 @@ extension shared by all RRT variants.
 """
 
 from .base import Planner, PlannerStats, Solution
+from .birrt import BiIRRT, BiIRRTOptions
 from .extension import Extension
 from .irrt import IRRT, IRRTOptions
 from .rrt import RRT, RRTOptions
 from .rrt_connect import RRTConnect, RRTConnectOptions
 
-PLANNERS: dict[str, type[Planner]] = {"rrt": RRT, "rrtconnect": RRTConnect, "irrt": IRRT}
+PLANNERS: dict[str, type[Planner]] = {
+    "rrt": RRT,
+    "rrtconnect": RRTConnect,
+    "irrt": IRRT,
+    "birrt": BiIRRT,
+}
 
 __all__ = [
+    "BiIRRT",
+    "BiIRRTOptions",
     "IRRT",
     "IRRTOptions",
     "PLANNERS",

@@ -28,12 +28,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ConfigurationError
-from ..forces import ForceOptions, Forces, compute_forces
-from ..interaction import Feedback, InteractionEvent, UserSource, UserState
-from ..sampling import SamplingOptions, guided_samples
+from ..forces import ForceOptions, Forces
+from ..interaction import InteractionEvent, UserSource
+from ..sampling import SamplingOptions
 from ..steering.path import Path
 from .extension import Extension
+from .guidance import UserGuidance
 from .rrt import RRT, RRTOptions
 
 log = logging.getLogger(__name__)
@@ -51,8 +51,7 @@ class IRRT(RRT):
     """Interactive RRT guided by a :class:`~hpp_irrt.interaction.UserSource`.
 
     Attributes:
-        events: every user state consumed, with its step (replaying them reproduces the tree).
-        forces: the pseudo-forces of the last step (``None`` before the first user state).
+        guidance: the user's guidance (:mod:`.guidance`): events, forces.
         outcomes: how many extensions ended in each :class:`Extension` class.
     """
 
@@ -69,84 +68,34 @@ class IRRT(RRT):
     ) -> None:
         super().__init__(problem, options, seed, **parts)
         self.user = user
-        self.events: list[InteractionEvent] = []
-        self.forces: Forces | None = None
+        self.guidance = UserGuidance(
+            problem.space, user, self.options.forces, self.options.sampling, self.name
+        )
         self.outcomes = np.zeros(len(Extension), dtype=np.int64)
-        self._state: UserState | None = None
+
+    @property
+    def events(self) -> list[InteractionEvent]:
+        """Every user state consumed, with its step (replaying them reproduces the tree)."""
+        return self.guidance.events
+
+    @property
+    def forces(self) -> Forces | None:
+        """The pseudo-forces of the last step (``None`` before the first user state)."""
+        return self.guidance.forces
 
     def start_solve(self) -> None:
         super().start_solve()
-        self.events = []
-        self.forces = None
+        self.guidance.reset()
         self.outcomes[:] = 0
-        self._state = None
-
-    def _read_user(self) -> UserState | None:
-        if self.user is None:
-            return None
-        state = self.user.user_state(self.stats.steps)
-        if state is None:
-            return None
-        q = np.asarray(state.q, dtype=float)
-        if q.shape != (self.problem.space.nq,):
-            raise ConfigurationError(
-                f"{self.name}: the user's configuration has {q.size} values, the problem's "
-                f"configuration space has {self.problem.space.nq}"
-            )
-        self.events.append(InteractionEvent(self.stats.steps, state))
-        return state
-
-    def guided_share(self, state: UserState) -> float:
-        """Share of guided samples: ``(1 − β)·activity·min(1, ℓ / σ⊥)``.
-
-        ``ℓ`` is the distance from the guided samples' mean ``q_user ⊕ λ·Fr`` to the tree:
-        where the tree has already reached what the user suggests (``ℓ → 0``), guided
-        samples would only thicken it, so the planner explores like RRT instead; as soon as
-        the user leads again (or passes through an obstacle the tree cannot reach), the
-        guidance is back in full.
-        """
-        options = self.options.sampling
-        share = (1.0 - options.uniform_fraction) * min(state.activity, 1.0)
-        if share <= 0.0 or self.forces is None:
-            return share
-        mean = self.problem.space.integrate(state.q, options.gain * self.forces.fr)
-        _, lead = self.trees[0].nearest(mean)
-        return share * min(1.0, lead / options.sigma)
 
     def sample(self, n: int) -> np.ndarray:
-        """RRT's samples, a share of them (:meth:`guided_share`) replaced by guided ones."""
-        state = self._state
-        if state is None or not state.connected or state.activity <= 0.0:
-            return super().sample(n)
-        Q = super().sample(n)
-        guided = self.rng.random(n) < self.guided_share(state)
-        if guided.any():
-            fr = self.forces.fr if self.forces is not None else np.zeros(self.problem.space.nv)
-            Q[guided] = guided_samples(
-                self.problem.space, self.rng, state.q, fr, int(guided.sum()), self.options.sampling
-            )
-        return Q
+        """RRT's samples, a share of them replaced by guided ones (:mod:`.guidance`)."""
+        return self.guidance.guide(super().sample(n), self.trees[0], self.rng)
 
     def _step(self) -> Path | None:
-        self._state = self._read_user()
-        if self._state is not None:
-            self.forces = self._forces(self._state)
+        if self.guidance.read(self.stats.steps) is not None:
+            self.guidance.update(self.trees[0])
         result = self.extend_round()
         self.outcomes += np.bincount(result.outcome, minlength=len(Extension))
-        if self.forces is not None and self._state is not None and self.user is not None:
-            f = self.forces
-            self.user.publish(Feedback(self.stats.steps, f.q_user, f.com, f.fa, f.fu, f.fr))
+        self.guidance.publish(self.stats.steps)
         return self.connect_to_goal(self.trees[0], result.added)
-
-    def _forces(self, state: UserState) -> Forces:
-        tree = self.trees[0]
-        idx, _ = tree.k_nearest(state.q, self.options.forces.neighbours)
-        return compute_forces(
-            self.problem.space,
-            np.asarray(state.q, dtype=float),
-            np.asarray(state.q_before, dtype=float),
-            tree.nodes[idx],
-            tree.collisions[idx],
-            tree.goal_distance[idx],
-            self.options.forces,
-        )

@@ -59,16 +59,12 @@ class RRTConnect(Planner):
         return self.steering if i == 0 else self.steering.reversed()
 
     def _step(self) -> Path | None:
-        eps = self.extend_step
         a, b = self._active, 1 - self._active
         self._active = b
         tree_a, tree_b = self.trees[a], self.trees[b]
         n = self.options.batch_size
         self.stats.iterations += n
-        samples = self.problem.space.sample(self.rng, n)
-        new = extend(
-            tree_a, self.tree_steering(a), self.validation, samples, eps, self.stats.steps
-        ).added
+        new = self._extend(a, self.problem.space.sample(self.rng, n))
         if new.size == 0:
             return None
         Q_new = tree_a.nodes[new]
@@ -87,6 +83,17 @@ class RRTConnect(Planner):
             return self._joined(a, tree_a, tree_b, paths, near_tried, new_tried, int(joined[0]))
         self._grow_along(tree_b, near_tried, paths, result.t)
         return None
+
+    def _extend(self, i: int, samples: np.ndarray) -> np.ndarray:
+        """Extend tree ``i`` toward ``samples``; the indices of the nodes added."""
+        return extend(
+            self.trees[i],
+            self.tree_steering(i),
+            self.validation,
+            samples,
+            self.extend_step,
+            self.stats.steps,
+        ).added
 
     def _join_exact(self, a, tree_a, new, tree_b, near) -> Path | None:
         """Exact local paths from tree b's nearest nodes to tree a's new nodes, if valid."""

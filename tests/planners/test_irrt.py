@@ -69,9 +69,10 @@ def test_guidance_fades_where_the_tree_already_is(hole):
     planner = IRRT(hole, seed=0, user=StaticUser(hole.q_start, activity=1.0))
     planner.start_solve()
     planner.step()
-    on_tree = UserState(0.0, hole.q_start, hole.q_start, 1.0)
-    assert planner.guided_share(on_tree) == 0.0
-    ahead = UserState(0.0, hole.q_goal, hole.q_goal, 1.0)
-    planner.forces = planner._forces(ahead)
+    guidance, tree = planner.guidance, planner.trees[0]
+    guidance.state = UserState(0.0, hole.q_start, hole.q_start, 1.0)
+    assert guidance.share(tree) == 0.0
+    guidance.state = UserState(0.0, hole.q_goal, hole.q_goal, 1.0)
+    guidance.update(tree)
     beta = planner.options.sampling.uniform_fraction
-    assert planner.guided_share(ahead) == 1.0 - beta
+    assert guidance.share(tree) == 1.0 - beta
