@@ -52,6 +52,6 @@ def plan(
     path, spent = solution.path, 0.0
     if path is not None:
         start = time.perf_counter()
-        path = RandomShortcut(problem, shortcut, seed).optimize(path)
+        path = RandomShortcut(problem, shortcut, seed).optimize(path, solution.stats.time)
         spent = time.perf_counter() - start
     return record(problem, planner, solution, path, spent), solution, path

@@ -164,7 +164,7 @@ class InteractiveSession:
         path, spent = solution.path, 0.0
         if path is not None and shortcut:
             start = time.perf_counter()
-            path = RandomShortcut(self.problem, seed=self.seed).optimize(path)
+            path = RandomShortcut(self.problem, seed=self.seed).optimize(path, solution.stats.time)
             spent = time.perf_counter() - start
         record = SessionRecord.from_run(
             self.problem,

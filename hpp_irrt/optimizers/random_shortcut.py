@@ -28,14 +28,23 @@ class RandomShortcutOptions:
 
     Attributes:
         rounds: number of rounds (each applies at most one shortcut).
-        batch_size: candidate shortcuts validated per round.
+        batch_size: candidate shortcuts drawn per round; they are validated by decreasing
+            gain, ``group`` at a time, until one is valid.
+        group: candidates validated per batched call.
         time_limit: seconds; stop earlier when reached (``None``: no limit).
+        time_share: with ``optimize(path, planning_time=T)``, a budget of ``time_share·T``
+            seconds (at least ``min_time``) when ``time_limit`` is ``None`` — the
+            shortcut then costs at most that share of the planning.
+        min_time: smallest budget of ``time_share`` (s).
         min_gain: smallest length reduction (metric units) worth a shortcut.
     """
 
     rounds: int = 100
     batch_size: int = 16
+    group: int = 4
     time_limit: float | None = None
+    time_share: float = 0.5
+    min_time: float = 0.01
     min_gain: float = 1e-6
 
 
@@ -57,15 +66,19 @@ class RandomShortcut:
         self.steering = steering if steering is not None else problem.steering
         self.validation = validation if validation is not None else problem.path_validation
 
-    def optimize(self, path: Path | None) -> Path:
-        """A path no longer than ``path`` with the same end points."""
+    def optimize(self, path: Path | None, planning_time: float | None = None) -> Path:
+        """A path no longer than ``path`` with the same end points; ``planning_time`` (s)
+        bounds the work to ``time_share`` of it (see :class:`RandomShortcutOptions`)."""
         if not isinstance(path, Path):
             raise PlanningError(
                 f"RandomShortcut.optimize needs a Path, got {type(path).__name__} (did the "
                 "planner solve? check solution.solved before optimising)"
             )
         opts = self.options
-        deadline = time.perf_counter() + opts.time_limit if opts.time_limit else float("inf")
+        budget = opts.time_limit
+        if budget is None and planning_time is not None:
+            budget = max(opts.time_share * planning_time, opts.min_time)
+        deadline = time.perf_counter() + budget if budget is not None else float("inf")
         for _ in range(opts.rounds):
             if time.perf_counter() > deadline or len(path) < 3 or path.length <= 0:
                 break
@@ -74,12 +87,16 @@ class RandomShortcut:
             links, joined = self.steering.steer(Q0, Q1)
             gain = np.where(joined, (s[:, 1] - s[:, 0]) - links.length, -np.inf)
             order = np.flatnonzero(gain >= opts.min_gain)
-            if order.size == 0:
+            order = order[np.argsort(-gain[order], kind="stable")]
+            best = None
+            for a in range(0, order.size, opts.group):
+                group = order[a : a + opts.group]
+                valid = self.validation.validate(links.take(group)).valid
+                if valid.any():
+                    best = int(group[np.argmax(valid)])  # the best gain of the group's valid
+                    break
+            if best is None:
                 continue
-            valid = self.validation.validate(links.take(order)).valid
-            if not valid.any():
-                continue
-            best = int(order[valid][np.argmax(gain[order][valid])])
             s0, s1 = s[best]
             link = Path(self.problem.space, local_paths=links.take(np.array([best])))
             path = Path.concatenate([path.extract(0.0, s0), link, path.extract(s1, path.length)])
