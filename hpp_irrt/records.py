@@ -52,6 +52,7 @@ from .planners.tree import Tree
 from .problem import Problem, load_problem
 from .resources import cache_dir
 from .sampling import SamplingOptions
+from .steering.path import Path
 
 log = logging.getLogger(__name__)
 
@@ -271,6 +272,56 @@ class Record:
     disconnected_at_step: int | None = None
     format: str = FORMAT
     version: int = FORMAT_VERSION
+
+    def load_problem(self) -> Problem:
+        """The problem the run ran on: its file (or shipped name) with its parameters and
+        every recorded override (resolution, extend step, rotation weight, security margin,
+        steering method, distance)."""
+        fingerprint = self.problem or {}
+        missing = [k for k in ("name", "resolution", "extend_step") if k not in fingerprint]
+        if missing:
+            raise RecordError(f"the record does not describe its problem (no {', '.join(missing)})")
+        source = self.problem_file or fingerprint["name"]
+        if self.problem_file and not FilePath(self.problem_file).is_file():
+            raise RecordError(
+                f"the session's problem file {self.problem_file} no longer exists: pass the "
+                "problem to replay()"
+            )
+        return load_problem(
+            source,
+            fingerprint.get("parameters") or None,
+            resolution=fingerprint["resolution"],
+            extend_step=fingerprint["extend_step"],
+            rotation_weight=fingerprint.get("rotation_weight"),
+            security_margin=fingerprint.get("security_margin"),
+            **{part: fingerprint[part] for part in ("steering", "distance") if part in fingerprint},
+        )
+
+    def check_problem(self, problem: Problem) -> None:
+        """Raise :class:`RecordError` naming each field where ``problem`` differs from the
+        problem the record was made on."""
+        differences = fingerprint_differences(self.problem, problem_fingerprint(problem))
+        if differences:
+            hint = (
+                ""
+                if self.problem_file
+                else " — the session ran on a problem built in code: pass it to replay()"
+            )
+            raise RecordError(
+                f"session recorded on problem {self.problem['name']!r}, not this one "
+                f"({'; '.join(differences)}){hint}"
+            )
+
+    def path_object(self, problem: Problem) -> Path | None:
+        """The recorded path as a :class:`~hpp_irrt.steering.Path` of ``problem``'s local
+        paths (straight geodesics, or Bézier curves from ``path_params``)."""
+        if not self.path:
+            return None
+        waypoints = np.asarray(self.path, dtype=float)
+        if not self.path_params:
+            return Path(problem.space, waypoints)
+        local = problem.steering.paths(waypoints[:-1], waypoints[1:], np.asarray(self.path_params))
+        return Path(problem.space, local_paths=local)
 
     # -- building ------------------------------------------------------------------------------
     @classmethod
@@ -506,40 +557,6 @@ class SessionRecord(Record):
 
     def planner_options(self) -> IRRTOptions:
         return _options_from_dict(self.options)
-
-    def load_problem(self) -> Problem:
-        """The problem the session ran on: its file (or shipped name) with its parameters and
-        every recorded override (resolution, extend step, rotation weight, security margin)."""
-        fingerprint = self.problem
-        source = self.problem_file or fingerprint["name"]
-        if self.problem_file and not FilePath(self.problem_file).is_file():
-            raise RecordError(
-                f"the session's problem file {self.problem_file} no longer exists: pass the "
-                "problem to replay()"
-            )
-        return load_problem(
-            source,
-            fingerprint.get("parameters") or None,
-            resolution=fingerprint["resolution"],
-            extend_step=fingerprint["extend_step"],
-            rotation_weight=fingerprint.get("rotation_weight"),
-            security_margin=fingerprint.get("security_margin"),
-        )
-
-    def check_problem(self, problem: Problem) -> None:
-        """Raise :class:`RecordError` naming each field where ``problem`` differs from the
-        problem the session was recorded on."""
-        differences = fingerprint_differences(self.problem, problem_fingerprint(problem))
-        if differences:
-            hint = (
-                ""
-                if self.problem_file
-                else " — the session ran on a problem built in code: pass it to replay()"
-            )
-            raise RecordError(
-                f"session recorded on problem {self.problem['name']!r}, not this one "
-                f"({'; '.join(differences)}){hint}"
-            )
 
 
 #: Names kept for the record formats they replace.

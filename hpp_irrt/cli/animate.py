@@ -84,6 +84,20 @@ def scene_files(record, file: Path) -> list[Path]:
     return scenes
 
 
+def recorded_problem(record):
+    """The record's problem (to rebuild its local paths and check the walk against the
+    scene), or ``None`` with a warning when it cannot be loaded any more."""
+    from ..errors import HppIrrtError
+
+    try:
+        problem = record.load_problem()
+        record.check_problem(problem)
+    except HppIrrtError as exc:
+        log.warning("the walk is not checked against the scene: %s", exc)
+        return None
+    return problem
+
+
 def run(args: argparse.Namespace) -> int:
     from ..locomotion.controller import ControllerOptions
     from ..locomotion.gait_library import load_or_build
@@ -95,8 +109,21 @@ def run(args: argparse.Namespace) -> int:
     human = HumanModel()
     library = load_or_build(human=human, rebuild=args.rebuild_library)
     options = AnimateOptions(controller=ControllerOptions(fps=args.fps))
+    problem, path = recorded_problem(record), record.path
+    if problem is not None:
+        path = record.path_object(problem)  # the planned local paths (straight or Bézier)
+    elif record.path_params:
+        raise CliError(
+            f"{args.path}: its path is made of {record.local_path.get('kind')} curves and its "
+            "problem cannot be loaded to rebuild them (see the warning above)"
+        )
     anim = animate(
-        record.path, library=library, human=human, options=options, root_joint=record.root_joint
+        path,
+        library=library,
+        human=human,
+        options=options,
+        root_joint=record.root_joint,
+        problem=problem,
     )
     scenes = [] if args.no_scene else scene_files(record, args.path)
     out(

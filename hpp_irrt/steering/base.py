@@ -84,7 +84,7 @@ class SteeringMethod(ABC):
         return ReversedSteering(self)
 
     def describe(self) -> dict[str, Any]:
-        """What a record needs to rebuild this steering method (and re-check its paths)."""
+        """The spec that rebuilds this steering method (``make_steering``) — records keep it."""
         return {"kind": self.kind}
 
 

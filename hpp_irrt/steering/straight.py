@@ -12,8 +12,6 @@ straight path is the straight path between its ends, so trees store no parameter
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from ..spaces.configuration_space import ConfigurationSpace
@@ -102,19 +100,3 @@ class StraightSteering(SteeringMethod):
 
     def reversed(self) -> SteeringMethod:
         return self  # the reverse of a geodesic is the geodesic back
-
-    def describe(self) -> dict[str, Any]:
-        names = [b.kind for b in self.space.blocks]
-        geodesic = (
-            "R3xSO3"
-            if names[:2] == ["vector", "so3"]
-            else "R2xSO2"
-            if names[:2] == ["vector", "so2"]
-            else "Rn"
-        )
-        return {
-            "kind": self.kind,
-            "geodesic": geodesic,
-            "formula": "q(t) = q0 (+) (t/L)(q1 (-) q0) on the product group, not the SE(n) "
-            "screw motion of pin.interpolate",
-        }

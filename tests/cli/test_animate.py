@@ -124,3 +124,24 @@ def test_an_unsolved_run_is_refused(tmp_path, capsys):
     record = write_record(tmp_path / "run.json", np.zeros((0, 4)))
     code, _, err = run_cli(capsys, "animate", "--path", record, "--html", tmp_path / "c.html")
     assert code == 2 and "empty path (was the problem solved?)" in err
+
+
+def test_a_bezier_walk_is_rebuilt_from_its_record(tmp_path, use_library, capsys):
+    """A Bézier root path is animated along its curves (rebuilt from the recorded control
+    points), not along straight lines between its waypoints."""
+    from hpp_irrt import RRT, load_problem
+    from hpp_irrt.records import run_record
+
+    problem = load_problem("apartment", steering="bezier", distance="forward")
+    planner = RRT(problem, seed=1)
+    solution = planner.solve(time_limit=120)
+    assert solution.solved
+    record = run_record(problem, planner, solution, solution.path, 0.0)
+    file = record.write(tmp_path / "walk.json")
+    again = Record.read(file)
+    assert again.path_params and again.local_path["kind"] == "bezier"
+    rebuilt = again.path_object(again.load_problem())
+    s = np.linspace(0, solution.path.length, 200)
+    np.testing.assert_allclose(rebuilt.eval_many(s), solution.path.eval_many(s), atol=1e-9)
+    code, printed, _ = run_cli(capsys, "animate", "--path", file, "--html", tmp_path / "w.html")
+    assert code == 0 and "footsteps" in printed
