@@ -19,9 +19,11 @@ Variants (same flat, start and goal):
   says so.
 * ``cylinder, tangent θ``: ``apartment_2d`` (cylinder, translation2d root), RRT-Connect +
   RandomShortcut; the heading is the walking direction, with turns in place at corners.
-* ``box, Bézier + forward``: the hook :func:`plan_bezier_forward`, for the planner of issue 9
-  (Bézier steering, forward-favouring distance, shortcut): it reports "not built yet" until
-  that function returns a path.
+* ``box, Bézier + forward``: the box with the walking parts of the semi-interactive planner
+  (:func:`hpp_irrt.locomotion.semi_interactive.walking_problem`: curvature-bounded Bézier
+  steering whose heading is the tangent, forward-favouring distance), RRT (RRT-Connect's
+  exact joins between two Bézier trees are rarely feasible) then RandomShortcut, which keeps
+  the Bézier pieces; the walk follows the curves and their headings exactly.
 """
 
 from __future__ import annotations
@@ -34,11 +36,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hpp_irrt import CollisionChecker, Path, RandomShortcut, RRTConnect, load_problem
+from hpp_irrt import RRT, CollisionChecker, Path, RandomShortcut, RRTConnect, load_problem
 from hpp_irrt.locomotion import HumanModel, LocomotionController, animate, load_or_build
 from hpp_irrt.locomotion import path_to_trajectory as to_trajectory
 from hpp_irrt.locomotion.metrics import human_clearance, walk_quality
 from hpp_irrt.locomotion.root_path import samples_by_displacement
+from hpp_irrt.locomotion.semi_interactive import walking_problem
 from hpp_irrt.optimizers import RandomShortcutOptions
 
 log = logging.getLogger("locomotion_quality")
@@ -60,23 +63,26 @@ def plan_straight(problem, seed: int, settings: Settings) -> Path | None:
 
 
 def plan_bezier_forward(problem, seed: int, settings: Settings) -> Path | None:
-    """HOOK for the lead: the box planned with Bézier steering and the forward-favouring
-    distance, then a shortcut that keeps Bézier pieces (issue 9, items 2–4). Return the
-    path (anything with the Path interface, tangent continuous), or ``None`` if unsolved."""
-    raise NotImplementedError("Bézier steering + forward distance are not built yet")
+    """The box with Bézier steering and the forward-favouring distance: RRT then a shortcut
+    that keeps Bézier pieces (issue 9, items 2–4)."""
+    solution = RRT(problem, seed=seed).solve(time_limit=settings.time_limit)
+    if not solution.solved:
+        return None
+    options = RandomShortcutOptions(rounds=settings.rounds)
+    return RandomShortcut(problem, options, seed=seed).optimize(solution.path)
 
 
 @dataclass(frozen=True)
 class Variant:
     name: str
-    problem: str
+    problem: Callable[[], object]
     plan: Callable[..., Path | None]
 
 
 VARIANTS = (
-    Variant("box, planned θ", "apartment", plan_straight),
-    Variant("cylinder, tangent θ", "apartment_2d", plan_straight),
-    Variant("box, Bézier + forward", "apartment", plan_bezier_forward),
+    Variant("box, planned θ", lambda: load_problem("apartment"), plan_straight),
+    Variant("cylinder, tangent θ", lambda: load_problem("apartment_2d"), plan_straight),
+    Variant("box, Bézier + forward", lambda: walking_problem("apartment"), plan_bezier_forward),
 )
 
 
@@ -172,7 +178,7 @@ def main() -> None:
     rows: dict[str, list[dict]] = {}
     missing: dict[str, str] = {}
     for variant in VARIANTS:
-        problem = load_problem(variant.problem)
+        problem = variant.problem()
         if args.threads:
             problem.checker.threads = args.threads
         runs = []

@@ -404,10 +404,12 @@ class BezierSteering(SteeringMethod):
         curve within the bound, starts by turning in place to face it, as a person turns
         around rather than walking a loop (``toward`` only).
         """
-        paths, ok = self.steer(Q0, Q1)
-        exact = ok.copy()
-        if self.options.free_sample_heading:
-            ok = np.zeros_like(ok)
+        if self.options.free_sample_heading:  # the sample's heading is not wanted
+            paths = self._curves(Q0, Q1, 1.0)
+            ok, exact = np.zeros(len(Q0), dtype=bool), np.zeros(len(Q0), dtype=bool)
+        else:
+            paths, ok = self.steer(Q0, Q1)
+            exact = ok.copy()
         chord = Q1[:, :2] - Q0[:, :2]
         norm = np.linalg.norm(chord, axis=1, keepdims=True)
         heading = chord / np.where(norm > 0, norm, 1.0)
