@@ -10,11 +10,12 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from hpp_irrt import CollisionChecker, Path, RandomShortcut, RRTConnect, load_problem
+from hpp_irrt import RRT, CollisionChecker, Path, RandomShortcut, RRTConnect, load_problem
 from hpp_irrt.locomotion import RootPathError, RootTrajectory, animate, path_to_trajectory
 from hpp_irrt.locomotion.animation import Animation
 from hpp_irrt.locomotion.root_path import samples_by_displacement, to_planar
 from hpp_irrt.locomotion.root_pieces import chunked
+from hpp_irrt.locomotion.semi_interactive import walking_problem
 from hpp_irrt.optimizers import RandomShortcutOptions
 
 from .conftest import check_limits
@@ -33,8 +34,10 @@ class Walk:
 
 
 def plan(problem, seed: int) -> Path:
-    """RRT-Connect then a short RandomShortcut (the semi-interactive planner comes later)."""
-    solution = RRTConnect(problem, seed=seed).solve(time_limit=60.0)
+    """RRT-Connect (straight steering) or RRT (Bézier steering: the semi-interactive
+    planner's parts without its user) then a short RandomShortcut."""
+    planner = RRT if problem.steering.kind == "bezier" else RRTConnect
+    solution = planner(problem, seed=seed).solve(time_limit=120.0)
     assert solution.solved, f"seed {seed}: not solved"
     shortcut = RandomShortcut(problem, RandomShortcutOptions(rounds=30), seed=seed)
     return shortcut.optimize(solution.path)
@@ -56,8 +59,12 @@ def single_threaded(problem):
     return problem
 
 
-@pytest.fixture(scope="module")
-def apartment():
+@pytest.fixture(scope="module", params=["straight", "walking"])
+def apartment(request):
+    """The box with straight steering, and with the semi-interactive planner's walking parts
+    (Bézier curves whose heading is the tangent, forward-favouring distance)."""
+    if request.param == "walking":
+        return single_threaded(walking_problem("apartment"))
     return single_threaded(load_problem("apartment"))
 
 
