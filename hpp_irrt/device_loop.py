@@ -1,16 +1,35 @@
 """The device loop: polls a device at a fixed rate, filters its samples, shares the user's state.
 
-It runs in its own **process** (``multiprocessing``, fork) by default: Pinocchio's
-collision calls hold the GIL, and a Python thread aiming at 1 kHz next to a planner gets
-only ~140 Hz (NOTES.md). Devices that must live in the main process (notebook widgets)
-run it in a thread. Either way the loop and the planner share only a small block of
-shared memory (:class:`SharedState`): the user's state one way, ``Fa`` the other.
+Where it runs
+    In its own **process** by default: Pinocchio's collision calls hold the GIL, and a Python
+    thread aiming at 1 kHz next to a planner gets only ~140 Hz (NOTES.md). The process is a
+    fresh interpreter (``python -c``, the way ``spawn`` starts one, never ``fork``, which
+    copies a parent's locks mid-use when the parent runs threads: Jupyter, meshcat's zmq, the
+    session's own), started in a session of its own (a terminal's Ctrl-C goes to the
+    session, which stops the loop; the loop ignores SIGINT). Unlike ``multiprocessing``'s
+    ``spawn`` it does not re-run the main program, so scripts need no ``if __name__ ==
+    "__main__":`` guard and sessions start from notebooks, REPLs and ``python -`` alike. The
+    device and the space are pickled to it: a device whose class is defined in the main
+    program (a script, a notebook cell) or that cannot be pickled (a lambda inside) is polled
+    in a thread instead, with a warning — define it in a module to get the process. Devices
+    that must live in the main process (notebook widgets) always use a thread. No start
+    method needs ``fork``.
 
-Each tick (period ``1/rate`` s; sleep then spin to the deadline):
+The channel
+    :class:`~hpp_irrt.device_channel.SharedState`: a lock-guarded shared block (a mapped file
+    and an ``flock`` between processes), the user's state one way, ``Fa`` the other; an access
+    that cannot take the lock within ``lock_timeout`` gives up and is counted.
 
-1. ``device.read(t)``; a sample is **rejected** (counted, loop goes on) when it holds
+Each tick (period ``1/rate`` s on a fixed grid; sleep, then spin to the deadline in a process;
+a late tick skips the deadlines it missed rather than bursting to catch up):
+
+1. ``device.read(t)``; a sample is **rejected** (counted, the loop goes on) when it holds
    NaN/inf, has the wrong size, lies farther than ``bounds_margin`` outside the bounds, or
-   jumps farther than ``max_jump`` (metric units) from the previous accepted sample;
+   jumps farther than ``max_jump`` (metric units) from the previous accepted sample. A
+   device that *stays* at its new place for ``reanchor_samples`` consecutive samples (a
+   clutch, a re-centre, a reconnect) is **re-anchored** there: the sample is accepted and
+   the horizon history restarts, so the jump is not taken for user motion; re-anchors are
+   counted and reported. A lone outlier is still rejected;
 2. ``q_before`` is the accepted sample ``horizon`` seconds old (for ``Fu``); the user is
    *moving* while the speed over the horizon exceeds ``idle_speed`` (m/s of the metric),
    and ``activity`` decays linearly from 1 to 0 over ``idle_timeout`` s after the last
@@ -21,24 +40,37 @@ Each tick (period ``1/rate`` s; sleep then spin to the deadline):
 4. the planner's latest ``Fa`` is passed to ``device.send_force`` (haptic rendering,
    simulated compliance).
 
-The loop's log (every sample with its verdict, periods, counters) comes back to the
-session when it stops.
+The log
+    The loop streams its log (every sample with its verdict, tick periods, counters, notes)
+    to the session every ``log_period`` s, so a loop that dies loses at most that much. A
+    watcher thread in the session's process receives it and notices, within
+    ``watch_period`` s, a loop that died (killed, crashed: :attr:`DeviceLoop.lost` says how)
+    or stopped ticking for ``stale_timeout`` s (:attr:`DeviceLoop.stalled`). The child ignores
+    Ctrl-C (SIGINT): the session stops it.
 """
 
 from __future__ import annotations
 
 import logging
-import multiprocessing as mp
+import os
+import pickle
+import select
+import signal
+import subprocess
+import sys
 import threading
 import time
 import traceback
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from .device_channel import CONNECTED, READY, STARTED, STOP, TICKS, SharedState
 from .devices.base import Device
-from .devices.errors import DeviceDisconnected
+from .devices.errors import DeviceDisconnected, DeviceError
 from .spaces.configuration_space import ConfigurationSpace
 
 log = logging.getLogger(__name__)
@@ -53,13 +85,22 @@ class DeviceLoopOptions:
         horizon: window (s) of the user pseudo-force ``Fu = q_user ⊖ q(t − horizon)``.
         idle_speed: speed (metric units/s) under which the user counts as not moving.
         idle_timeout: seconds over which activity decays to 0 after the last motion.
-        stale_timeout: seconds without an accepted sample after which the device is stale.
+        stale_timeout: seconds without an accepted sample after which the device is stale
+            (and without a tick after which the loop itself counts as stalled).
         max_jump: largest distance (metric units) between consecutive samples; farther is
-            an outlier and rejected.
+            an outlier and rejected (until the device stays there: re-anchor).
+        reanchor_samples: consecutive mutually consistent samples after a jump that make the
+            loop re-anchor at the device's new place.
         bounds_margin: how far (m) outside the bounds a sample may lie before rejection
             (a user may overshoot a little; planners clip their samples anyway).
         process: run the loop in its own process (default: unless the device must stay in
-            the main process).
+            the main process, or cannot be sent to another one).
+        lock_timeout: seconds an access to the shared block waits for its lock before giving
+            up (counted).
+        log_period: seconds between the log chunks the loop sends (what a killed loop loses).
+        watch_period: seconds between the watcher's checks of the loop's health.
+        start_timeout: seconds the loop's process may take to start (its imports) before the
+            session gives up on it.
     """
 
     rate: float = 1000.0
@@ -68,91 +109,40 @@ class DeviceLoopOptions:
     idle_timeout: float = 1.0
     stale_timeout: float = 0.5
     max_jump: float = 0.5
+    reanchor_samples: int = 5
     bounds_margin: float = 0.5
     process: bool | None = None
+    lock_timeout: float = 0.05
+    log_period: float = 0.1
+    watch_period: float = 0.05
+    start_timeout: float = 60.0
 
     def __post_init__(self) -> None:
-        for name in ("rate", "horizon", "idle_timeout", "stale_timeout", "max_jump"):
+        for name in (
+            "rate",
+            "horizon",
+            "idle_timeout",
+            "stale_timeout",
+            "max_jump",
+            "reanchor_samples",
+            "lock_timeout",
+            "log_period",
+            "watch_period",
+            "start_timeout",
+        ):
             if not getattr(self, name) > 0:
                 raise ValueError(f"DeviceLoopOptions.{name} must be > 0, got {getattr(self, name)}")
 
 
-# Layout of the shared block (float64): header, then q, q_before, fa.
-_SEQ, _T, _ACTIVITY, _CONNECTED, _STALE, _SAMPLES, _REJECTED, _TICKS, _STOP, _FA_SEQ, _STARTED = (
-    range(11)
-)
-_HEADER = 12
-
-
-class SharedState:
-    """A seqlock-protected float64 block shared by the device loop and the planner."""
-
-    def __init__(self, nq: int, nv: int, process: bool) -> None:
-        size = _HEADER + 2 * nq + nv
-        self._raw = mp.get_context("fork").RawArray("d", size) if process else None
-        self.block = np.frombuffer(self._raw, dtype=np.float64) if process else np.zeros(size)
-        self.nq, self.nv = nq, nv
-        self.block[_CONNECTED] = 1.0
-
-    def _q(self) -> slice:
-        return slice(_HEADER, _HEADER + self.nq)
-
-    def _q_before(self) -> slice:
-        return slice(_HEADER + self.nq, _HEADER + 2 * self.nq)
-
-    def _fa(self) -> slice:
-        return slice(_HEADER + 2 * self.nq, _HEADER + 2 * self.nq + self.nv)
-
-    # writer side: the device loop
-    def write_user(
-        self, t: float, q: np.ndarray, q_before: np.ndarray, activity: float, stale: bool
-    ) -> None:
-        b = self.block
-        b[_SEQ] += 1.0  # odd: writing
-        b[_T], b[_ACTIVITY], b[_STALE] = t, activity, float(stale)
-        b[self._q()], b[self._q_before()] = q, q_before
-        b[_STARTED] = 1.0
-        b[_SEQ] += 1.0  # even: consistent
-
-    # reader side: the planner
-    def read_user(self) -> tuple[float, np.ndarray, np.ndarray, float, bool, bool] | None:
-        b = self.block
-        for _ in range(1000):
-            seq = b[_SEQ]
-            if seq % 2:
-                continue
-            t, activity, stale, started = b[_T], b[_ACTIVITY], b[_STALE], b[_STARTED]
-            q, q_before = b[self._q()].copy(), b[self._q_before()].copy()
-            connected = bool(b[_CONNECTED])
-            if b[_SEQ] == seq:
-                return (
-                    (float(t), q, q_before, float(activity), bool(stale), connected)
-                    if started
-                    else None
-                )
-        return None
-
-    def write_force(self, fa: np.ndarray) -> None:
-        self.block[self._fa()] = fa
-        self.block[_FA_SEQ] += 1.0
-
-    def read_force(self) -> tuple[float, np.ndarray]:
-        return float(self.block[_FA_SEQ]), self.block[self._fa()].copy()
-
-    def counter(self, index: int) -> float:
-        return float(self.block[index])
-
-    def set(self, index: int, value: float) -> None:
-        self.block[index] = value
-
-    @property
-    def stop_requested(self) -> bool:
-        return bool(self.block[_STOP])
-
-
 @dataclass
 class DeviceLog:
-    """What the device loop saw: every sample and its verdict, tick periods, errors."""
+    """What the device loop saw: every sample and its verdict, tick periods, errors.
+
+    Attributes:
+        reanchors: jumps after which the loop re-anchored at the device's new place.
+        give_ups: accesses to the shared block that gave up (both sides).
+        notes: what happened, for people (re-anchors, the loop's death...).
+    """
 
     t: list[float] = field(default_factory=list)
     q: list[list[float]] = field(default_factory=list)
@@ -160,6 +150,9 @@ class DeviceLog:
     reasons: dict[str, int] = field(default_factory=dict)
     periods: list[float] = field(default_factory=list)
     stale_episodes: int = 0
+    reanchors: int = 0
+    give_ups: int = 0
+    notes: list[str] = field(default_factory=list)
     disconnected: bool = False
     error: str = ""
     duration: float = 0.0
@@ -179,6 +172,21 @@ class DeviceLog:
     def period_percentile(self, p: float) -> float:
         return float(np.percentile(self.periods, p)) if self.periods else float("nan")
 
+    def extend(self, chunk: dict[str, Any]) -> None:
+        """Append a chunk sent by the loop (samples, periods, notes; running totals)."""
+        self.t.extend(chunk["t"])
+        self.q.extend(chunk["q"])
+        self.accepted.extend(chunk["accepted"])
+        self.periods.extend(chunk["periods"])
+        self.notes.extend(chunk["notes"])
+        for reason, count in chunk["reasons"].items():
+            self.reasons[reason] = self.reasons.get(reason, 0) + count
+        for key in ("stale_episodes", "reanchors", "give_ups", "duration"):
+            setattr(self, key, chunk[key])
+        if chunk.get("error"):
+            self.disconnected, self.error = True, chunk["error"]
+        self.disconnected = self.disconnected or chunk.get("disconnected", False)
+
     def summary(self) -> dict:
         return {
             "samples": self.samples,
@@ -188,17 +196,20 @@ class DeviceLog:
             "period_p50_ms": 1e3 * self.period_percentile(50),
             "period_p99_ms": 1e3 * self.period_percentile(99),
             "stale_episodes": self.stale_episodes,
+            "reanchors": self.reanchors,
+            "give_ups": self.give_ups,
             "disconnected": self.disconnected,
             "error": self.error,
         }
 
 
 class _Filter:
-    """Sample validation, the horizon history, activity and staleness."""
+    """Sample validation, re-anchoring, the horizon history, activity and staleness."""
 
     def __init__(self, space: ConfigurationSpace, options: DeviceLoopOptions) -> None:
         self.space, self.options = space, options
         self.history: deque[tuple[float, np.ndarray]] = deque()
+        self.pending: list[np.ndarray] = []  # consistent samples since a rejected jump
         self.last_motion = -np.inf
         self.last_accepted_t = 0.0
         self.stale = False
@@ -222,8 +233,21 @@ class _Filter:
             return "jump"
         return ""
 
-    def accept(self, t: float, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def settled_after_jump(self, q: np.ndarray) -> bool:
+        """After a rejected jump: whether the device now stays at its new place."""
+        q = np.asarray(q, dtype=float)
+        if self.pending and self.space.distance(self.pending[-1], q) > self.options.max_jump:
+            self.pending = []
+        self.pending.append(q)
+        return len(self.pending) >= self.options.reanchor_samples
+
+    def accept(
+        self, t: float, q: np.ndarray, reanchor: bool = False
+    ) -> tuple[np.ndarray, np.ndarray]:
         q = np.asarray(q, dtype=float).copy()
+        self.pending = []
+        if reanchor:
+            self.history.clear()  # the jump is not the user's motion: no Fu across it
         self.history.append((t, q))
         while len(self.history) > 2 and self.history[1][0] <= t - self.options.horizon:
             self.history.popleft()
@@ -245,150 +269,464 @@ class _Filter:
         return float(np.clip(1.0 - (t - self.last_motion) / self.options.idle_timeout, 0.0, 1.0))
 
 
+class _LogStream:
+    """The loop's side of its log: accumulates samples, sends them in chunks."""
+
+    def __init__(self, out: Callable[[tuple[str, dict]], None], period: float) -> None:
+        self.out, self.period = out, period
+        self.stale_episodes = self.reanchors = self.give_ups = 0
+        self.duration = 0.0
+        self.disconnected, self.error = False, ""
+        self._next = 0.0
+        self._clear()
+
+    def _clear(self) -> None:
+        self.t: list[float] = []
+        self.q: list[list[float]] = []
+        self.accepted: list[bool] = []
+        self.periods: list[float] = []
+        self.reasons: dict[str, int] = {}
+        self.notes: list[str] = []
+
+    def sample(self, t: float, q: Any, reason: str) -> None:
+        self.t.append(float(t))
+        self.q.append(np.asarray(q, dtype=float).tolist() if np.size(q) < 64 else [])
+        self.accepted.append(not reason)
+        if reason:
+            self.reasons[reason] = self.reasons.get(reason, 0) + 1
+
+    def send(self, now: float, final: bool = False) -> None:
+        """Send what accumulated (every ``period`` s, and at the end); raises if the
+        session is gone (a broken pipe)."""
+        if not final and now < self._next:
+            return
+        self._next = now + self.period
+        chunk = {
+            "t": self.t,
+            "q": self.q,
+            "accepted": self.accepted,
+            "periods": self.periods,
+            "reasons": self.reasons,
+            "notes": self.notes,
+            "stale_episodes": self.stale_episodes,
+            "reanchors": self.reanchors,
+            "give_ups": self.give_ups,
+            "duration": self.duration,
+            "disconnected": self.disconnected,
+            "error": self.error,
+        }
+        self._clear()
+        self.out(("final" if final else "chunk", chunk))
+
+
 def run_device_loop(
-    device: Device, space: ConfigurationSpace, shared: SharedState, options: DeviceLoopOptions, out
+    device: Device,
+    space: ConfigurationSpace,
+    shared: SharedState,
+    options: DeviceLoopOptions,
+    out: Callable[[tuple[str, dict]], None],
+    spin: bool = True,
 ) -> None:
-    """The loop body (see the module docstring); sends its :class:`DeviceLog` to ``out``."""
-    record = DeviceLog()
+    """The loop body (see the module docstring); streams its log to ``out``.
+
+    ``spin``: busy-wait the last 0.3 ms of each period (precise, in a process of its own;
+    in a thread it would hold the GIL).
+    """
+    stream = _LogStream(out, options.log_period)
     filt = _Filter(space, options)
     period = 1.0 / options.rate
     q, q_before = None, None
     fa_seq = 0.0
+    samples = rejected = ticks = 0
+    t0 = time.perf_counter()
     try:
         device.start()
+        shared.set(READY, 1.0)
         t0 = time.perf_counter()
-        next_tick, last_tick = t0, t0
-        while not shared.stop_requested:
+        next_tick, last_tick = t0, None
+        while True:
             now = time.perf_counter()
             t = now - t0
-            record.periods.append(now - last_tick)
+            if last_tick is not None:
+                stream.periods.append(now - last_tick)
             last_tick = now
             try:
                 sample = device.read(t)
             except DeviceDisconnected as exc:
-                record.disconnected, record.error = True, str(exc)
+                stream.disconnected, stream.error = True, str(exc)
                 break
             if sample is not None:
                 reason = filt.verdict(sample.q)
-                record.t.append(float(sample.t))
-                record.q.append(
-                    np.asarray(sample.q, dtype=float).tolist() if np.size(sample.q) < 64 else []
-                )
-                record.accepted.append(not reason)
-                if reason:
-                    record.reasons[reason] = record.reasons.get(reason, 0) + 1
-                    shared.set(_REJECTED, shared.counter(_REJECTED) + 1)
+                if reason == "jump" and filt.settled_after_jump(sample.q):
+                    reason = ""
+                    jump = space.distance(filt.history[-1][1], np.asarray(sample.q, dtype=float))
+                    stream.reanchors += 1
+                    stream.notes.append(
+                        f"t = {sample.t:.3f} s: the device jumped {jump:.3g} and stayed there: "
+                        "re-anchored at its new place"
+                    )
+                    q, q_before = filt.accept(float(sample.t), sample.q, reanchor=True)
+                    samples += 1
+                elif reason:
+                    rejected += 1
                 else:
                     q, q_before = filt.accept(float(sample.t), sample.q)
-                    shared.set(_SAMPLES, shared.counter(_SAMPLES) + 1)
+                    samples += 1
+                stream.sample(sample.t, sample.q, reason)
             if (
                 q is not None
                 and not filt.stale
                 and t - filt.last_accepted_t > options.stale_timeout
             ):
                 filt.stale = True
-                record.stale_episodes += 1
-            if q is not None:
-                shared.write_user(filt.last_accepted_t, q, q_before, filt.activity(t), filt.stale)
-            seq, fa = shared.read_force()
-            if seq != fa_seq:
-                fa_seq = seq
-                device.send_force(fa)
-            shared.set(_TICKS, shared.counter(_TICKS) + 1)
+                stream.stale_episodes += 1
+            ticks += 1
+            reply = shared.exchange(
+                filt.last_accepted_t,
+                q,
+                q_before,
+                filt.activity(t),
+                filt.stale,
+                (samples, rejected, ticks),
+            )
+            if reply is not None:
+                stop, seq, fa = reply
+                if stop:
+                    break
+                if seq != fa_seq:
+                    fa_seq = seq
+                    device.send_force(fa)
+            stream.duration, stream.give_ups = time.perf_counter() - t0, shared.give_ups
+            stream.send(now)
             next_tick += period
             remaining = next_tick - time.perf_counter()
-            if remaining < -10 * period:  # fell far behind (suspended): don't try to catch up
-                next_tick = time.perf_counter()
-            elif remaining > 4e-4:
-                time.sleep(remaining - 3e-4)
-            while time.perf_counter() < next_tick:
+            if remaining < 0:  # late (descheduled): skip the ticks missed, no burst to catch up
+                next_tick += period * np.ceil(-remaining / period)
+                remaining = next_tick - time.perf_counter()
+            if remaining > 4e-4 or (not spin and remaining > 0):
+                time.sleep(remaining - 3e-4 if spin else remaining)
+            while spin and time.perf_counter() < next_tick:
                 pass
-        record.duration = time.perf_counter() - t0
-        record.periods = record.periods[1:]
+    except (BrokenPipeError, EOFError):  # the session is gone: nobody to report to
+        shared.set(CONNECTED, 0.0)
+        return
     except Exception as exc:  # noqa: BLE001 - any device failure ends the loop, reported
-        record.disconnected = True
-        record.error = f"{type(exc).__name__}: {exc}"
+        stream.disconnected = True
+        stream.error = f"{type(exc).__name__}: {exc}"
         log.debug("device loop failed:\n%s", traceback.format_exc())
     finally:
-        shared.set(_CONNECTED, 0.0)
+        shared.set(CONNECTED, 0.0)
+    stream.duration, stream.give_ups = time.perf_counter() - t0, shared.give_ups
+    try:
+        device.close()
+    except Exception as exc:  # noqa: BLE001 - reported with the log
+        stream.notes.append(f"closing the device failed: {type(exc).__name__}: {exc}")
+    stream.send(time.perf_counter(), final=True)
+
+
+class _Messages:
+    """Length-prefixed pickles over a pipe: the loop's log, from its process to the session."""
+
+    def __init__(self, fd: int) -> None:
+        self.fd = fd
+        self._buffer = bytearray()
+
+    def send(self, message: Any) -> None:
+        data = pickle.dumps(message)
+        view = memoryview(len(data).to_bytes(8, "little") + data)
+        while view:
+            view = view[os.write(self.fd, view) :]
+
+    def receive(self, timeout: float) -> list[Any]:
+        """The messages that arrived within ``timeout`` s (raises EOFError once closed)."""
+        ready, _, _ = select.select([self.fd], [], [], timeout)
+        if ready:
+            data = os.read(self.fd, 1 << 20)
+            if not data:
+                raise EOFError("the device loop's pipe closed")
+            self._buffer += data
+        messages = []
+        while len(self._buffer) >= 8:
+            size = int.from_bytes(self._buffer[:8], "little")
+            if len(self._buffer) < 8 + size:
+                break
+            messages.append(pickle.loads(self._buffer[8 : 8 + size]))
+            del self._buffer[: 8 + size]
+        return messages
+
+    def close(self) -> None:
+        os.close(self.fd)
+
+
+_EMPTY_CHUNK: dict[str, Any] = {
+    "t": [],
+    "q": [],
+    "accepted": [],
+    "periods": [],
+    "reasons": {},
+    "notes": [],
+    "stale_episodes": 0,
+    "reanchors": 0,
+    "give_ups": 0,
+    "duration": 0.0,
+}
+
+#: The device loop's process: ignore Ctrl-C, read the request from stdin (the parent's
+#: sys.path first, then the pickled device), run the loop; the log goes to the fd in argv.
+_BOOT = """\
+import signal; signal.signal(signal.SIGINT, signal.SIG_IGN)
+import pickle, sys
+header, payload = pickle.loads(sys.stdin.buffer.read())
+sys.path[:] = header["sys_path"]
+from hpp_irrt.device_loop import _child_main
+_child_main(header, payload, int(sys.argv[1]))
+"""
+
+
+def _child_main(header: dict[str, Any], payload: bytes, log_fd: int) -> None:
+    """The device-loop process: attach the block, rebuild the device, run, report."""
+    out = _Messages(log_fd)
+    shared = SharedState.attach(header["path"], header["nq"], header["nv"], header["lock_timeout"])
+    try:
         try:
-            device.close()
-        finally:
-            out(record)
+            device, space, options = pickle.loads(payload)
+        except Exception as exc:  # noqa: BLE001 - reported to the session
+            shared.set(CONNECTED, 0.0)
+            error = (
+                f"the device cannot be rebuilt in the device-loop process ({type(exc).__name__}: "
+                f"{exc}); define what it uses in a module, or pass "
+                "DeviceLoopOptions(process=False) to poll it in a thread"
+            )
+            out.send(("final", {**_EMPTY_CHUNK, "disconnected": True, "error": error}))
+            return
+        run_device_loop(device, space, shared, options, out.send)
+    except (BrokenPipeError, OSError):  # the session is gone
+        pass
+    finally:
+        shared.close()
+        out.close()
+
+
+def _exit_reason(returncode: int | None) -> str:
+    if returncode is None:
+        return "it stopped responding"
+    if returncode < 0:
+        try:
+            return f"killed by signal {signal.Signals(-returncode).name}"
+        except ValueError:
+            return f"killed by signal {-returncode}"
+    return f"exit code {returncode}"
 
 
 class DeviceLoop:
-    """Runs :func:`run_device_loop` in a process (or a thread) until :meth:`stop`."""
+    """Runs :func:`run_device_loop` in a process (or a thread) until :meth:`stop`.
+
+    Attributes:
+        process: whether the loop runs in its own process.
+        pid: that process's id (``None`` for a thread).
+        log: the loop's log as received so far (complete once stopped).
+        lost: why the loop ended abnormally (its process died, it hung), else ``None``.
+        stalled: whether the loop has not ticked for ``stale_timeout`` s.
+    """
 
     def __init__(
         self, device: Device, space: ConfigurationSpace, options: DeviceLoopOptions | None = None
     ) -> None:
         self.device, self.space = device, space
         self.options = options or DeviceLoopOptions()
-        self.process = (
-            self.options.process if self.options.process is not None else not device.in_process
+        self._payload: bytes | None = None
+        if self.options.process is False or (self.options.process is None and device.in_process):
+            self.process = False
+        else:
+            self._payload = self._pickled(required=bool(self.options.process))
+            self.process = self._payload is not None
+        lock_timeout = self.options.lock_timeout
+        self.shared = (
+            SharedState.create(space.nq, space.nv, lock_timeout)
+            if self.process
+            else SharedState(space.nq, space.nv, lock_timeout)
         )
-        self.shared = SharedState(space.nq, space.nv, self.process)
-        self._worker: mp.process.BaseProcess | threading.Thread | None = None
-        self._pipe = None
-        self._log: DeviceLog | None = None
+        self.log = DeviceLog()
+        self.lost: str | None = None
+        self.stalled = False
+        self.pid: int | None = None
+        self._worker: Any = None
+        self._messages: _Messages | None = None
+        self._watcher: threading.Thread | None = None
+        self._final = threading.Event()
+        self._started_at = 0.0
+
+    def _pickled(self, required: bool) -> bytes | None:
+        """The device, space and options for the loop's process; ``None`` (a warning: the
+        loop runs in a thread) if they cannot go there, or an error when ``required``."""
+        cls = type(self.device)
+        if cls.__module__ == "__main__":
+            why = (
+                f"its class {cls.__name__} is defined in the main program (a script, a "
+                "notebook cell, a REPL), which the device-loop process does not import"
+            )
+        else:
+            try:
+                return pickle.dumps((self.device, self.space, self.options))
+            except Exception as exc:  # noqa: BLE001 - any pickling failure, explained
+                why = f"it cannot be pickled ({type(exc).__name__}: {exc})"
+        if required:
+            raise DeviceError(
+                f"device {self.device.name!r} cannot be sent to the device-loop process: {why}; "
+                "define it in a module, or pass DeviceLoopOptions(process=False) (a thread)"
+            )
+        log.warning(
+            "device %r: %s, so it is polled in a thread of this process (a lower rate while "
+            "the planner runs); define it in a module for a process of its own",
+            self.device.name,
+            why,
+        )
+        return None
 
     def start(self) -> None:
+        """Start the loop and the watcher that receives its log."""
         if self.process:
-            ctx = mp.get_context("fork")
-            receive, send = ctx.Pipe(duplex=False)
-            self._pipe = receive
-            self._worker = ctx.Process(
-                target=run_device_loop,
-                args=(self.device, self.space, self.shared, self.options, send.send),
-                daemon=True,
-                name="hpp-irrt-device",
-            )
+            read, write = os.pipe()
+            header = {
+                "sys_path": list(sys.path),
+                "path": self.shared.path,
+                "nq": self.space.nq,
+                "nv": self.space.nv,
+                "lock_timeout": self.options.lock_timeout,
+            }
+            try:
+                self._worker = subprocess.Popen(
+                    [sys.executable, "-c", _BOOT, str(write)],
+                    stdin=subprocess.PIPE,
+                    pass_fds=(write,),
+                    start_new_session=True,  # a terminal's Ctrl-C is the session's to handle
+                )
+            finally:
+                os.close(write)  # the child holds the only writer: its death is an EOF here
+            self._messages = _Messages(read)
+            self.pid = self._worker.pid
+            try:
+                self._worker.stdin.write(pickle.dumps((header, self._payload)))
+                self._worker.stdin.close()
+            except BrokenPipeError:  # died at once: the watcher reports how
+                pass
         else:
             self._worker = threading.Thread(
                 target=run_device_loop,
-                args=(self.device, self.space, self.shared, self.options, self._receive),
+                args=(self.device, self.space, self.shared, self.options, self._receive, False),
                 daemon=True,
                 name="hpp-irrt-device",
             )
-        self._worker.start()
+            self._worker.start()
+        self._started_at = time.monotonic()
+        self._watcher = threading.Thread(target=self._watch, daemon=True, name="hpp-irrt-watch")
+        self._watcher.start()
 
-    def _receive(self, record: DeviceLog) -> None:
-        self._log = record
+    def _alive(self) -> bool:
+        if self.process:
+            return self._worker.poll() is None
+        return self._worker.is_alive()
+
+    def _receive(self, message: tuple[str, dict]) -> None:
+        kind, chunk = message
+        self.log.extend(chunk)
+        for note in chunk["notes"]:
+            log.warning("device %r: %s", self.device.name, note)
+        if kind == "final":
+            self._final.set()
+
+    def _lose(self, reason: str) -> None:
+        if self.lost is None and not self._final.is_set():
+            elapsed = time.monotonic() - self._started_at
+            self.lost = f"the device loop {reason} ({elapsed:.2f} s after it started)"
+            self.log.disconnected, self.log.error = True, self.lost
+            self.log.notes.append(self.lost)
+            log.warning("device %r: %s", self.device.name, self.lost)
+
+    def _watch(self) -> None:
+        """Receive the log; notice a loop that died or stopped ticking."""
+        period = self.options.watch_period
+        last_ticks, last_change = None, time.monotonic()
+        eof = False
+        while not self._final.is_set():
+            if self._messages is not None and not eof:
+                try:
+                    for message in self._messages.receive(period):
+                        self._receive(message)
+                except (EOFError, OSError):
+                    eof = True
+            else:
+                self._final.wait(period)
+            if self._final.is_set():
+                break
+            if not self._alive():
+                if self.process:
+                    self._lose(f"process died: {_exit_reason(self._worker.poll())}")
+                else:
+                    self._lose("thread ended without reporting")
+                break
+            ticks = self.shared.get(TICKS)
+            now = time.monotonic()
+            if ticks is not None and ticks != last_ticks:
+                if self.stalled:
+                    log.warning("device %r: the device loop is ticking again", self.device.name)
+                self.stalled, last_ticks, last_change = False, ticks, now
+            elif last_ticks and not self.stalled and now - last_change > self.options.stale_timeout:
+                self.stalled = True
+                log.warning(
+                    "device %r: the device loop has not ticked for %.2f s",
+                    self.device.name,
+                    now - last_change,
+                )
 
     def wait_started(self, timeout: float = 2.0) -> bool:
-        """Wait until the first accepted sample is shared (or the loop ended)."""
-        deadline = time.perf_counter() + timeout
-        while time.perf_counter() < deadline:
-            if self.shared.counter(_STARTED) or not self.shared.counter(_CONNECTED):
-                return bool(self.shared.counter(_STARTED))
+        """Wait until the first accepted sample is shared (``timeout`` s after the loop's
+        process is up, which may take ``start_timeout`` s); False if it did not come or the
+        loop ended."""
+        deadline = time.monotonic() + self.options.start_timeout
+        ready = False
+        while time.monotonic() < deadline and self.running:
+            if not ready and self.shared.get(READY):
+                ready, deadline = True, time.monotonic() + timeout
+            if ready and self.shared.get(STARTED):
+                return True
             time.sleep(0.001)
         return False
 
     def stop(self, timeout: float = 5.0) -> DeviceLog:
-        """Stop the loop and return its log (an empty log marked as error if it hung)."""
-        self.shared.set(_STOP, 1.0)
+        """Stop the loop and return its log (marked with the error if it died or hung)."""
         worker = self._worker
         if worker is None:
             return DeviceLog(error="never started")
+        self.shared.set(STOP, 1.0)
+        self._final.wait(timeout)
         if self.process:
-            if self._pipe.poll(timeout):
-                self._log = self._pipe.recv()
-            worker.join(timeout)
-            if worker.is_alive():
-                worker.terminate()
+            try:
+                worker.wait(timeout if self._final.is_set() else 0.1)
+            except subprocess.TimeoutExpired:
+                worker.kill()
+                worker.wait(1.0)
         else:
             worker.join(timeout)
+        if not self._final.is_set():
+            self._lose("did not report when stopped (hung or killed)")
+        self._final.set()
+        if self._watcher is not None:
+            self._watcher.join(1.0)
+        if self._messages is not None:
+            self._messages.close()
+            self._messages = None
         self._worker = None
-        return self._log or DeviceLog(
-            error="the device loop did not report (hung or killed)", disconnected=True
-        )
+        if self.process:  # the reader's give-ups; a thread's loop counted both sides already
+            self.log.give_ups += self.shared.give_ups
+            self.shared.close(unlink=True)
+        return self.log
 
     @property
     def running(self) -> bool:
-        """Whether the loop still runs (False once the device failed or disconnected)."""
-        return bool(self.shared.counter(_CONNECTED)) and self._worker is not None
+        """Whether the loop still runs (False once it ended, failed or was lost)."""
+        return self._worker is not None and not self._final.is_set() and self.lost is None
 
     @property
     def ticks(self) -> int:
-        return int(self.shared.counter(_TICKS))
+        return int(self.shared.get(TICKS) or 0)

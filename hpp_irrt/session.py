@@ -2,21 +2,37 @@
 
 The two loops run at unrelated rates and never wait for each other (paper §3.1). The
 device loop (:mod:`hpp_irrt.device_loop`, its own process by default) writes the user's
-state into shared memory; the planner (:class:`~hpp_irrt.planners.irrt.IRRT`, in the
-calling thread) reads the freshest state at each step and writes ``Fa`` back. All three
-regimes of the paper follow: a user faster than the planner (each step takes the latest
-state, the tree tracks it), an idle user (activity 0: the planner explores as RRT and
-``Fa`` shows the way — rendered on devices with force output and as an arrow), and any
-ratio of rates.
+state into shared memory; the planner (:class:`~hpp_irrt.planners.irrt.IRRT`, in a
+background thread of this process) reads the freshest state at each step and writes ``Fa``
+back. All three regimes of the paper follow: a user faster than the planner (each step
+takes the latest state, the tree tracks it), an idle user (activity 0: the planner explores
+as RRT and ``Fa`` shows the way — rendered on devices with force output and as an arrow),
+and any ratio of rates.
 
-:meth:`InteractiveSession.run` returns the tree, the solution if any, the device
-statistics and a :class:`~hpp_irrt.session_record.SessionRecord` — also when stopped by
-:meth:`~InteractiveSession.stop` from another thread, by Ctrl-C, or when the device
-disconnects (the planner then goes on as RRT and the session reports it).
+Non-blocking use (a notebook)
+    :meth:`InteractiveSession.start` returns at once: the kernel stays free, so a widget
+    device's events reach it with JupyterLab's default settings (a cell that blocks holds
+    them back until it ends). :attr:`~InteractiveSession.running`,
+    :meth:`~InteractiveSession.status` and the panel the session displays (status line and
+    a stop button, ipywidgets) follow it live; :meth:`~InteractiveSession.stop` (from another
+    cell, the button or a thread) ends it after the current planner step;
+    :meth:`~InteractiveSession.wait` blocks until it ends and returns the result.
+
+Blocking use (the command line, scripts)
+    :meth:`~InteractiveSession.run` is ``start`` then ``wait``. The planner never runs in the
+    main thread, so Ctrl-C (which Python delivers there) cannot cut a planner step in half:
+    it stops the session after the current step, and the result — tree, record, device log —
+    is complete and replays exactly.
+
+Whatever ends the session — solved, a limit, ``stop()``, Ctrl-C, the device disconnecting,
+the device loop's process dying — :meth:`~InteractiveSession.wait` returns a
+:class:`SessionResult`; when the device is lost, the session logs it within a second and the
+planner goes on as plain RRT (SPEC §3).
 """
 
 from __future__ import annotations
 
+import html
 import logging
 import os
 import threading
@@ -27,7 +43,8 @@ from typing import Any
 import numpy as np
 
 from .device_loop import DeviceLog, DeviceLoop, DeviceLoopOptions
-from .devices import Device, DeviceError, check_device
+from .devices import Device, DeviceError, check_device_for
+from .errors import HppIrrtError
 from .interaction import Feedback, UserState
 from .optimizers import RandomShortcut
 from .planners import IRRT, IRRTOptions, Solution
@@ -39,30 +56,50 @@ from .steering.path import Path
 log = logging.getLogger(__name__)
 
 
+class SessionError(HppIrrtError):
+    """A session used out of order (a result asked while it runs, started twice)."""
+
+
 class SharedUserSource:
-    """The planner's side of the shared block: a :class:`~hpp_irrt.interaction.UserSource`."""
+    """The planner's side of the shared block: a :class:`~hpp_irrt.interaction.UserSource`.
+
+    A device that disconnected, went stale, or whose loop was lost (its process died, it
+    stopped ticking) gives states of activity 0: the planner runs as plain RRT.
+    """
 
     def __init__(self, loop: DeviceLoop) -> None:
         self.loop = loop
         self.feedback: Feedback | None = None
         self.disconnected_at_step: int | None = None
         self.stale_steps = 0
+        self.last: UserState | None = None
+
+    def _disconnected(self, step: int, why: str) -> None:
+        if self.disconnected_at_step is None:
+            self.disconnected_at_step = step
+            log.warning("%s at planner step %d: going on as plain RRT", why, step)
 
     def user_state(self, step: int) -> UserState | None:
+        if self.loop.lost is not None:
+            self._disconnected(step, "device lost")
+            last = self.last
+            return None if last is None else UserState(last.t, last.q, last.q_before, 0.0, False)
         state = self.loop.shared.read_user()
         if state is None:
             return None
         t, q, q_before, activity, stale, connected = state
-        if not connected and self.disconnected_at_step is None:
-            self.disconnected_at_step = step
-            log.warning("device disconnected at planner step %d: going on as plain RRT", step)
+        if not connected:
+            self._disconnected(step, "device disconnected")
+        stale = stale or self.loop.stalled
         self.stale_steps += int(stale)
-        active = activity if connected and not stale else 0.0
-        return UserState(t, q, q_before, active, connected and not stale)
+        live = connected and not stale
+        self.last = UserState(t, q, q_before, activity if live else 0.0, live)
+        return self.last
 
     def publish(self, feedback: Feedback) -> None:
         self.feedback = feedback
-        self.loop.shared.write_force(feedback.fa)
+        if self.loop.lost is None:
+            self.loop.shared.write_force(feedback.fa)
 
 
 @dataclass
@@ -84,12 +121,43 @@ class SessionResult:
         return stats
 
 
+@dataclass
+class SessionStatus:
+    """A running session at a glance (see :meth:`InteractiveSession.status`).
+
+    Attributes:
+        state: ``"not started"``, ``"starting"``, ``"running"``, or how it ended (the
+            planner's termination: ``"solved"``, ``"stopped"``, ``"TimeLimit"``...; or
+            ``"failed"``).
+        elapsed: seconds since the planner started.
+        steps, nodes: planner steps so far, nodes of the tree.
+        solved: whether a solution was found.
+        activity: the user's activity in the last state the planner read (0: idle / RRT).
+        device: ``"ok"``, ``"stale"``, ``"disconnected"`` or why the device loop was lost.
+    """
+
+    state: str
+    elapsed: float = 0.0
+    steps: int = 0
+    nodes: int = 0
+    solved: bool = False
+    activity: float = 0.0
+    device: str = "ok"
+
+    def line(self) -> str:
+        return (
+            f"{self.state}  {self.elapsed:.1f} s  steps {self.steps}  nodes {self.nodes}  "
+            f"solved {self.solved}  user activity {self.activity:.2f}  device {self.device}"
+        )
+
+
 class InteractiveSession:
     """Runs IRRT with a device (or a simulated user) on a problem.
 
     Args:
         problem: the planning problem.
-        device: the interaction device (its ``nq`` must match the problem's).
+        device: the interaction device (its ``nq`` must match the problem's; one made by
+            :func:`~hpp_irrt.devices.make_device` for another problem is refused).
         options: the planner's options (defaults of :class:`IRRTOptions`).
         seed: the planner's seed.
         loop_options: the device loop's options.
@@ -107,29 +175,36 @@ class InteractiveSession:
         viewer: Any = None,
         viewer_period: float = 0.1,
     ) -> None:
-        check_device(device, problem.space)
+        check_device_for(device, problem)
         self.problem, self.device = problem, device
         self.options = options or IRRTOptions()
         self.seed = seed
         self.loop_options = loop_options or DeviceLoopOptions()
         self.viewer, self.viewer_period = viewer, viewer_period
-        self._stop = ExternalStop()
         self.planner: IRRT | None = None
         self.loop: DeviceLoop | None = None
-        self._lock = threading.Lock()
+        self.source: SharedUserSource | None = None
+        self._stop = ExternalStop()
+        self._thread: threading.Thread | None = None
+        self._done = threading.Event()
+        self._done.set()  # nothing runs yet
+        self._result: SessionResult | None = None
+        self._error: BaseException | None = None
+        self._state = "not started"
 
-    def stop(self) -> None:
-        """End a running session after the current planner step (thread-safe)."""
-        self._stop.stop()
-
-    def run(
+    # -- control ---------------------------------------------------------------------------
+    def start(
         self,
         time_limit: float | None = None,
         termination: TerminationCondition | None = None,
         stop_on_solution: bool = True,
         shortcut: bool = True,
-    ) -> SessionResult:
-        """Start the device loop, plan until solved / stopped / limits, stop, report."""
+    ) -> InteractiveSession:
+        """Start the device loop, then the planner in a background thread; return at once
+        (once the device has given its first sample, or failed to: a clear error)."""
+        if not self._done.is_set():
+            raise SessionError("this session is already running: stop() or wait() first")
+        self._stop = ExternalStop()
         conditions: list[TerminationCondition] = [self._stop]
         if time_limit is not None:
             conditions.append(TimeLimit(time_limit))
@@ -137,16 +212,17 @@ class InteractiveSession:
             conditions.append(termination)
         if len(conditions) == 1:
             raise ValueError("a session needs a time limit or a termination condition")
+        self._result, self._error, self._state = None, None, "starting"
         loop = DeviceLoop(self.device, self.problem.space, self.loop_options)
         source = SharedUserSource(loop)
         planner = IRRT(self.problem, self.options, self.seed, user=source)
-        self.loop, self.planner = loop, planner
+        self.loop, self.source, self.planner = loop, source, planner
         checker = self.problem.checker
         threads = checker.threads
         if loop.process and os.cpu_count() and checker.threads >= os.cpu_count():
             checker.threads = max(1, os.cpu_count() - 1)  # leave a core to the device loop
-        loop.start()
         try:
+            loop.start()
             if not loop.wait_started():
                 if not loop.running:  # the device failed before its first sample
                     error = loop.stop().error
@@ -155,43 +231,173 @@ class InteractiveSession:
                     "no sample from device %r yet: the planner starts as plain RRT",
                     self.device.name,
                 )
-            solution = self._plan(planner, conditions, stop_on_solution)
-        finally:
-            device_log = loop.stop()
+        except BaseException:
+            if loop.running:
+                loop.stop()
             checker.threads = threads
-        if device_log.error:
-            log.warning("device %r: %s", self.device.name, device_log.error)
-        path, spent = solution.path, 0.0
-        if path is not None and shortcut:
-            start = time.perf_counter()
-            path = RandomShortcut(self.problem, seed=self.seed).optimize(path)
-            spent = time.perf_counter() - start
-        record = SessionRecord.from_run(
-            self.problem,
-            planner,
-            solution,
-            self.options,
-            self.device,
-            device_log,
-            source.disconnected_at_step,
+            self._state = "failed"
+            raise
+        self._done.clear()
+        self._thread = threading.Thread(
+            target=self._background,
+            args=(AnyOf(*conditions), stop_on_solution, shortcut, threads),
+            daemon=True,
+            name="hpp-irrt-planner",
         )
-        if self.viewer is not None:
-            self._final_view(planner, solution, path)
-        return SessionResult(solution, path, record, device_log, planner, spent)
+        self._state = "running"
+        self._thread.start()
+        return self
 
-    def _plan(
-        self, planner: IRRT, conditions: list[TerminationCondition], stop_on_solution: bool
-    ) -> Solution:
+    def stop(self) -> None:
+        """End a running session after the current planner step (thread-safe)."""
+        self._stop.stop()
+
+    def wait(self, timeout: float | None = None) -> SessionResult:
+        """Block until the session ends and return its result; Ctrl-C stops it (the result
+        is still returned; a second Ctrl-C gives up waiting)."""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        try:
+            while not self._done.wait(0.05):
+                if deadline is not None and time.monotonic() > deadline:
+                    raise TimeoutError(f"the session still runs after {timeout} s")
+        except KeyboardInterrupt:
+            log.warning("Ctrl-C: stopping the session after the current planner step")
+            self.stop()
+            self._done.wait()
+        return self.result()
+
+    def result(self) -> SessionResult:
+        """The result of the session that ended (raises what made it fail, if anything)."""
+        if not self._done.is_set():
+            raise SessionError("the session is still running: wait() for it or stop() it")
+        if self._error is not None:
+            raise self._error
+        if self._result is None:
+            raise SessionError("this session has not been started")
+        return self._result
+
+    def run(
+        self,
+        time_limit: float | None = None,
+        termination: TerminationCondition | None = None,
+        stop_on_solution: bool = True,
+        shortcut: bool = True,
+    ) -> SessionResult:
+        """Start, plan until solved / stopped / limits / Ctrl-C, stop, report (blocking)."""
+        return self.start(time_limit, termination, stop_on_solution, shortcut).wait()
+
+    @property
+    def running(self) -> bool:
+        """Whether the planner is running (started and not ended)."""
+        return not self._done.is_set()
+
+    def status(self) -> SessionStatus:
+        """Where the session is (readable from any thread while it runs)."""
+        planner, loop, source = self.planner, self.loop, self.source
+        if planner is None or loop is None or source is None:
+            return SessionStatus(self._state)
+        stats = planner.stats
+        if loop.lost is not None:
+            device = f"lost: {loop.lost}"
+        elif source.disconnected_at_step is not None:
+            device = "disconnected"
+        elif source.last is not None and not source.last.connected:
+            device = "stale"
+        else:
+            device = "ok"
+        last = source.last
+        return SessionStatus(
+            self._state,
+            stats.time,
+            stats.steps,
+            stats.nodes,
+            stats.solved,
+            0.0 if last is None else last.activity,
+            device,
+        )
+
+    # -- the background thread -------------------------------------------------------------
+    def _background(
+        self, condition: AnyOf, stop_on_solution: bool, shortcut: bool, threads: int
+    ) -> None:
+        planner, loop, source = self.planner, self.loop, self.source
+        try:
+            try:
+                solution = self._plan(planner, condition, stop_on_solution)
+            finally:
+                device_log = loop.stop()
+                self.problem.checker.threads = threads
+            if device_log.error and loop.lost is None:  # (a lost loop was logged already)
+                log.warning("device %r: %s", self.device.name, device_log.error)
+            path, spent = solution.path, 0.0
+            if path is not None and shortcut:
+                start = time.perf_counter()
+                path = RandomShortcut(self.problem, seed=self.seed).optimize(path)
+                spent = time.perf_counter() - start
+            record = SessionRecord.from_run(
+                self.problem,
+                planner,
+                solution,
+                self.options,
+                self.device,
+                device_log,
+                source.disconnected_at_step,
+            )
+            if self.viewer is not None:
+                self._final_view(planner, solution, path)
+            self._result = SessionResult(solution, path, record, device_log, planner, spent)
+            self._state = solution.stats.termination
+        except BaseException as exc:  # noqa: BLE001 - re-raised by wait() / result()
+            log.debug("session failed", exc_info=True)
+            self._error, self._state = exc, "failed"
+        finally:
+            self._done.set()
+
+    def _plan(self, planner: IRRT, condition: AnyOf, stop_on_solution: bool) -> Solution:
         next_view = [0.0]
 
-        def live_view(planner: IRRT) -> None:
+        def after_step(planner: IRRT) -> None:
             if self.viewer is not None and time.perf_counter() >= next_view[0]:
                 self._live_view(planner)
                 next_view[0] = time.perf_counter() + self.viewer_period
+            time.sleep(0)  # let this process's other threads (a kernel's widgets) take the GIL
 
-        return planner.solve(
-            AnyOf(*conditions), stop_on_solution=stop_on_solution, callback=live_view
+        return planner.solve(condition, stop_on_solution=stop_on_solution, callback=after_step)
+
+    # -- notebook panel ----------------------------------------------------------------------
+    def panel(self, period: float = 0.25) -> Any:
+        """An ipywidgets panel: the live status line and a stop button (updated every
+        ``period`` s by a thread while the session runs)."""
+        from .devices.errors import import_optional
+
+        widgets = import_optional(
+            "ipywidgets", "the session panel", 'pip install "hpp-irrt[notebooks]"'
         )
+        label = widgets.HTML(self._status_html())
+        button = widgets.Button(description="Stop", button_style="danger", icon="stop")
+        button.on_click(lambda _: self.stop())
+        box = widgets.VBox([label, button])
+
+        def refresh() -> None:
+            while True:
+                running = self.running
+                label.value = self._status_html()
+                if not running:
+                    button.disabled = True
+                    return
+                time.sleep(period)
+
+        threading.Thread(target=refresh, daemon=True, name="hpp-irrt-panel").start()
+        return box
+
+    def _status_html(self) -> str:
+        return f"<code>{html.escape(self.status().line())}</code>"
+
+    def _repr_mimebundle_(self, **kwargs: Any) -> Any:
+        try:
+            return self.panel()._repr_mimebundle_(**kwargs)
+        except (DeviceError, AttributeError):  # no ipywidgets: the status line as text
+            return {"text/plain": self.status().line()}
 
     # -- viewer ----------------------------------------------------------------------------
     def _live_view(self, planner: IRRT) -> None:
@@ -262,7 +468,9 @@ def replay(record: SessionRecord, problem: Problem | None = None) -> tuple[Solut
 
 __all__ = [
     "InteractiveSession",
+    "SessionError",
     "SessionResult",
+    "SessionStatus",
     "SharedUserSource",
     "replay",
     "show_forces",

@@ -21,6 +21,8 @@ device is created.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import logging
 from typing import TYPE_CHECKING, Any
 
@@ -64,6 +66,51 @@ def check_device(device: Device, space: ConfigurationSpace) -> None:
         )
 
 
+def problem_label(problem: Problem) -> str:
+    """A problem as people name it: ``'hole' (hole_size=0.3)``."""
+    parameters = ", ".join(f"{k}={v!r}" for k, v in sorted(problem.parameters.items()))
+    return repr(problem.name) + (f" ({parameters})" if parameters else "")
+
+
+def problem_key(problem: Problem) -> str:
+    """What a device made for a problem depends on: its space, query and guide (a digest)."""
+    space = problem.space
+
+    def rounded(a: Any) -> Any:
+        return None if a is None else np.round(np.asarray(a, dtype=float), 9).tolist()
+
+    data = {
+        "name": problem.name,
+        "root_joint": problem.root_joint,
+        "parameters": {k: repr(v) for k, v in sorted(problem.parameters.items())},
+        "bounds": [rounded(space.lower), rounded(space.upper)],
+        "rotation_weight": round(float(problem.rotation_weight), 12),
+        "query": [rounded(problem.q_start), rounded(problem.q_goal)],
+        "guide": rounded(problem.guide),
+    }
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def check_device_for(device: Device, problem: Problem) -> None:
+    """Raise :class:`DeviceError` if ``device`` does not fit ``problem``: another size, or
+    made by :func:`make_device` for another problem (naming both)."""
+    check_device(device, problem.space)
+    made_for = getattr(device, "made_for", None)
+    if made_for is None or made_for["key"] == problem_key(problem):
+        return
+    here = problem_label(problem)
+    detail = (
+        " (same name, but its parameters, bounds, query or guide differ)"
+        if made_for["label"] == here
+        else ""
+    )
+    raise DeviceError(
+        f"device {device.name!r} was made for problem {made_for['label']}, but this session "
+        f"is on problem {here}{detail}: make the device for this problem "
+        "(make_device(kind, problem))"
+    )
+
+
 def _guide(problem: Problem) -> np.ndarray:
     if problem.guide is not None:
         return problem.guide
@@ -96,10 +143,21 @@ def make_device(
             (replay, required), ``trajectory=`` (haptic: the hand, ``t ↦ q``; default a
             simulated user on the guide).
 
+    The device remembers the problem it was made for (:attr:`Device.made_for`): a session on
+    another problem refuses it.
+
     Raises:
         DeviceError: unknown kind (listing the known ones) or bad options;
             DeviceUnavailable: a library or the hardware is missing.
     """
+    device = _make_device(kind, problem, dexterity, seed, options)
+    device.made_for = {"label": problem_label(problem), "key": problem_key(problem)}
+    return device
+
+
+def _make_device(
+    kind: str, problem: Problem, dexterity: str | Dexterity, seed: int, options: dict[str, Any]
+) -> Device:
     space = problem.space
     try:
         if kind == "simulated":
@@ -160,6 +218,9 @@ __all__ = [
     "VirtualHapticDevice",
     "axis_matrix",
     "check_device",
+    "check_device_for",
     "deadzone",
     "make_device",
+    "problem_key",
+    "problem_label",
 ]

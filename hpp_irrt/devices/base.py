@@ -55,6 +55,9 @@ class Device(ABC):
         in_process: whether the device must be polled in the main process (a thread)
             rather than in the session's device process.
         has_force_output: whether ``send_force`` renders anything.
+        made_for: the problem the device was made for by
+            :func:`~hpp_irrt.devices.make_device` (``{"label": ..., "key": ...}``), so that a
+            session on another problem refuses it; ``None`` for a device built directly.
     """
 
     name: str = "device"
@@ -64,6 +67,7 @@ class Device(ABC):
     def __init__(self, nq: int) -> None:
         self.nq = int(nq)
         self.history = DeviceHistory()
+        self.made_for: dict[str, str] | None = None
 
     def start(self) -> None:  # noqa: B027 - optional hook
         """Open the device (called in the process that polls it, before the first read)."""
