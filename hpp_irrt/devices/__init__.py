@@ -68,23 +68,26 @@ def check_device(device: Device, space: ConfigurationSpace) -> None:
 
 def problem_label(problem: Problem) -> str:
     """A problem as people name it: ``'hole' (hole_size=0.3)``."""
-    parameters = ", ".join(f"{k}={v!r}" for k, v in sorted(problem.parameters.items()))
+    items = sorted((getattr(problem, "parameters", None) or {}).items())
+    parameters = ", ".join(f"{k}={v!r}" for k, v in items)
     return repr(problem.name) + (f" ({parameters})" if parameters else "")
 
 
 def problem_key(problem: Problem) -> str:
-    """What a device made for a problem depends on: its space, query and guide (a digest)."""
+    """What a device made for a problem depends on: its space (bounds, metric weights), query
+    and guide (a digest; works on any object with a problem's attributes)."""
     space = problem.space
 
     def rounded(a: Any) -> Any:
         return None if a is None else np.round(np.asarray(a, dtype=float), 9).tolist()
 
+    parameters = getattr(problem, "parameters", None) or {}
     data = {
         "name": problem.name,
-        "root_joint": problem.root_joint,
-        "parameters": {k: repr(v) for k, v in sorted(problem.parameters.items())},
+        "nq": space.nq,
+        "parameters": {k: repr(v) for k, v in sorted(parameters.items())},
         "bounds": [rounded(space.lower), rounded(space.upper)],
-        "rotation_weight": round(float(problem.rotation_weight), 12),
+        "weights": rounded(space.tangent_weights),
         "query": [rounded(problem.q_start), rounded(problem.q_goal)],
         "guide": rounded(problem.guide),
     }

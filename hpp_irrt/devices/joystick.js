@@ -1,12 +1,17 @@
 // On-screen joystick and keyboard for hpp-irrt (an anywidget ES module).
 //
-// Model traits (see hpp_irrt/devices/notebook.py, JoystickWidget):
+// Model traits (see hpp_irrt/devices/notebook_device.py, JoystickWidget):
 //   held   — codes (KeyboardEvent.code, layout independent) of the keys held, as a set
 //            (sorted list); not named `keys`, which clashes with Backbone's keys()
 //   pad    — [x, y] in the unit disc, the pad's deflection (y up)
 //   beat   — a counter incremented every `beat_ms` while anything is held, so that the
 //            kernel can tell a held key from a lost key-up or a closed tab (stale timeout)
-// Events are coalesced and sent at most once per animation frame.
+//   stamp  — [sequence number, epoch ms of the input event, 1 input / 0 heartbeat], sent
+//            with every message
+//   ack    — set by the kernel to the last sequence number it received: the widget shows
+//            the round trip, and warns when a message stays unacknowledged `warn_after_ms`
+//            (a cell blocking the kernel: its widget messages wait until the cell ends)
+// Key changes are sent at once; pad moves are coalesced, at most one per animation frame.
 
 const CSS_CLASS = "hpp-irrt-joystick";
 
@@ -37,39 +42,93 @@ function render({ model, el }) {
   let xy = [0, 0];
   let dragging = false;
   let dirty = false;
+  let eventTime = 0; // epoch ms of the first input event not sent yet
   let frame = 0;
   let lastBeat = -Infinity;
+  let seq = Math.max(0, ...(model.get("stamp") || [0]).slice(0, 1));
+  const unacked = new Map(); // sequence number -> epoch ms when sent
+  let roundTrip = null;
+
+  const epoch = (event) =>
+    performance.timeOrigin +
+    (event && Number.isFinite(event.timeStamp) ? event.timeStamp : performance.now());
+
+  function pending() {
+    // ms the oldest unacknowledged message has waited (0 if none)
+    let oldest = Infinity;
+    for (const sent of unacked.values()) oldest = Math.min(oldest, sent);
+    return oldest === Infinity ? 0 : Date.now() - oldest;
+  }
 
   function showStatus() {
     const focused = document.activeElement === root;
     const keys = held.size ? Array.from(held).join(" ") : "—";
+    const waited = pending();
+    const blocked = waited > model.get("warn_after_ms");
+    const link = blocked
+      ? ` · ⚠ not reaching Python for ${(waited / 1000).toFixed(1)} s: a cell is running ` +
+        "(start sessions with session.start(...), which returns)"
+      : roundTrip === null
+        ? ""
+        : ` · Python ✓ ${Math.round(roundTrip)} ms`;
     status.textContent =
       (focused ? "listening" : "click to control") +
-      ` · keys: ${keys} · pad: ${xy[0].toFixed(2)}, ${xy[1].toFixed(2)}`;
+      ` · keys: ${keys} · pad: ${xy[0].toFixed(2)}, ${xy[1].toFixed(2)}` +
+      link;
     root.classList.toggle("focused", focused);
+    root.classList.toggle("blocked", blocked);
   }
 
   function schedule() {
-    if (!frame) frame = requestAnimationFrame(flush);
+    if (!frame) frame = requestAnimationFrame(() => flush(performance.now()));
+  }
+
+  function send(kind, time) {
+    seq += 1;
+    model.set("stamp", [seq, time, kind]);
+    model.save_changes();
+    unacked.set(seq, Date.now());
   }
 
   function flush(now) {
     frame = 0;
-    let changed = false;
     if (dirty) {
       model.set("held", Array.from(held).sort());
       model.set("pad", [xy[0], xy[1]]);
       dirty = false;
-      changed = true;
+      send(1, eventTime);
+      eventTime = 0;
+      lastBeat = now; // a message renews the command: the next heartbeat is due beat_ms later
     }
     const active = held.size > 0 || dragging;
     if (active && now - lastBeat >= model.get("beat_ms")) {
       model.set("beat", model.get("beat") + 1);
       lastBeat = now;
-      changed = true;
+      send(0, Date.now());
     }
-    if (changed) model.save_changes();
     if (active) schedule(); // keep the heartbeat going while something is held
+    showStatus();
+  }
+
+  function changed(event, atOnce) {
+    // an input change: keys are sent at once, pad moves once per animation frame
+    if (!eventTime) eventTime = epoch(event);
+    dirty = true;
+    if (atOnce) {
+      if (frame) cancelAnimationFrame(frame);
+      flush(performance.now());
+    } else {
+      schedule();
+    }
+  }
+
+  function onAck() {
+    const ack = model.get("ack");
+    for (const [s, sent] of unacked) {
+      if (s > ack) continue;
+      if (s === ack) roundTrip = Date.now() - sent;
+      unacked.delete(s);
+    }
     showStatus();
   }
 
@@ -83,29 +142,25 @@ function render({ model, el }) {
     event.stopPropagation(); // no notebook shortcuts
     if (!held.has(event.code)) {
       held.add(event.code);
-      dirty = true;
-      schedule();
+      changed(event, true);
     }
   }
 
   function onKeyUp(event) {
     event.preventDefault();
     event.stopPropagation();
-    if (held.delete(event.code)) {
-      dirty = true;
-      schedule();
-    }
+    if (held.delete(event.code)) changed(event, true);
   }
 
   function releaseKeys() {
     if (held.size) {
       held.clear();
-      dirty = true;
+      changed(null, true);
     }
     schedule();
   }
 
-  function setPad(x, y) {
+  function setPad(x, y, event) {
     const n = Math.hypot(x, y);
     if (n > 1) {
       x /= n;
@@ -114,13 +169,16 @@ function render({ model, el }) {
     xy = [x, y];
     const r = pad.getBoundingClientRect();
     knob.style.transform = `translate(${(x * r.width) / 2}px, ${(-y * r.height) / 2}px)`;
-    dirty = true;
-    schedule();
+    changed(event, false);
   }
 
   function padPoint(event) {
     const r = pad.getBoundingClientRect();
-    setPad((2 * (event.clientX - r.left)) / r.width - 1, 1 - (2 * (event.clientY - r.top)) / r.height);
+    setPad(
+      (2 * (event.clientX - r.left)) / r.width - 1,
+      1 - (2 * (event.clientY - r.top)) / r.height,
+      event,
+    );
   }
 
   function onPointerDown(event) {
@@ -135,10 +193,10 @@ function render({ model, el }) {
     if (dragging) padPoint(event);
   }
 
-  function onPointerUp() {
+  function onPointerUp(event) {
     if (!dragging) return;
     dragging = false;
-    setPad(0, 0);
+    setPad(0, 0, event);
   }
 
   function onVisibility() {
@@ -162,12 +220,16 @@ function render({ model, el }) {
     help.textContent = model.get("instructions");
   };
   model.on("change:instructions", onInstructions);
+  model.on("change:ack", onAck);
+  const watch = setInterval(showStatus, 250); // the warning appears even with no new input
   showStatus();
 
   return () => {
     if (frame) cancelAnimationFrame(frame);
+    clearInterval(watch);
     document.removeEventListener("visibilitychange", onVisibility);
     model.off("change:instructions", onInstructions);
+    model.off("change:ack", onAck);
     if (held.size || xy[0] || xy[1]) {
       model.set("held", []);
       model.set("pad", [0, 0]);

@@ -12,11 +12,23 @@ deflection, and a heartbeat every 100 ms while anything is held: a command not r
 closed or hidden or a key-up is lost.
 
 Threads
-    With JupyterLab ≥ 4.4 and ipykernel ≥ 7, widget messages are handled on a subshell
-    thread while a cell runs; trait observers copy the widget's state into the device under a
-    lock, and ``read`` (the device loop's thread) takes a consistent snapshot. An object
-    without ``observe`` (a plain object with the same attributes, in tests) is polled at each
-    ``read`` instead. The device lives in the kernel's process (``in_process = True``).
+    With JupyterLab's defaults, widget messages are handled by the kernel's main thread when
+    it is idle: a cell that blocks (``session.run``) holds them back until it ends, so sessions
+    run in the background (``session.start``) and the cell returns. (With "Kernel comms over
+    subshells" turned on, JupyterLab ≥ 4.4 with ipykernel ≥ 7 handles them on a subshell
+    thread even while a cell runs.) Trait observers copy the widget's state into the device
+    under a lock, and ``read`` (the device loop's thread) takes a consistent snapshot. An
+    object without ``observe`` (a plain object with the same attributes, in tests) is polled
+    at each ``read`` instead. The device lives in the kernel's process (``in_process = True``).
+
+Is my input getting through?
+    Every message the widget sends carries a stamp (a sequence number, the browser's time of
+    the input event, and whether it was input or a heartbeat); the kernel acknowledges each
+    one (``ack``). The widget shows the round trip, and warns — "not reaching Python" — when a
+    message stays unacknowledged for ``warn_after_ms`` (a cell blocking the kernel, a dead
+    kernel). The device keeps, per input event, the time to reach the kernel and to the
+    first device sample that used it (:meth:`NotebookDevice.input_latency`; one-way times
+    need the browser and the kernel on one machine, one clock).
 
 anywidget is optional (``pip install "hpp-irrt[notebooks]"``): it is imported when a widget
 is created, never when this module is.
@@ -28,13 +40,16 @@ import contextlib
 import functools
 import logging
 import threading
-from dataclasses import dataclass
+import time
+from collections import deque
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..spaces.configuration_space import ConfigurationSpace
+from .base import DeviceSample
 from .errors import DeviceError, import_optional
 from .rate_device import RateDevice, axis_index, check_speeds
 from .rate_integrator import AXES
@@ -76,6 +91,8 @@ _CSS = """
   border: 2px solid #bbb; border-radius: 8px; outline: none; user-select: none;
   max-width: 560px; font: 13px sans-serif; }
 .hpp-irrt-joystick.focused { border-color: #2a7ae2; }
+.hpp-irrt-joystick.blocked { border-color: #d33; }
+.hpp-irrt-joystick.blocked .hpp-irrt-status { color: #b00; }
 .hpp-irrt-pad { position: relative; width: 160px; height: 160px; flex: none;
   border-radius: 50%; background: #eef2f7; border: 1px solid #99a; touch-action: none;
   cursor: grab; }
@@ -98,6 +115,11 @@ def _joystick_widget_class() -> type:
             pad: ``[x, y]`` deflection of the pad, unit disc, y up.
             beat: heartbeat counter, incremented every ``beat_ms`` while anything is held.
             beat_ms: heartbeat period, ms.
+            stamp: ``[sequence number, browser time of the event (ms since the epoch),
+                1 for input / 0 for a heartbeat]`` of the last message.
+            ack: the last sequence number the kernel received (set by the kernel).
+            warn_after_ms: how long a message may stay unacknowledged before the widget
+                warns that input is not reaching Python.
             instructions: the help text shown next to the pad.
         """
 
@@ -109,6 +131,9 @@ def _joystick_widget_class() -> type:
         )
         beat = traitlets.Int(0).tag(sync=True)
         beat_ms = traitlets.Int(100).tag(sync=True)
+        stamp = traitlets.List(traitlets.Float(), default_value=[0.0, 0.0, 0.0]).tag(sync=True)
+        ack = traitlets.Int(0).tag(sync=True)
+        warn_after_ms = traitlets.Int(1000).tag(sync=True)
         instructions = traitlets.Unicode(INSTRUCTIONS).tag(sync=True)
 
     JoystickWidget.__module__ = __name__
@@ -119,6 +144,36 @@ def __getattr__(name: str) -> Any:
     if name == "JoystickWidget":  # built on first use: importing this module needs no anywidget
         return _joystick_widget_class()
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+@dataclass
+class InputLatency:
+    """Delays (s) of the widget's input events (key and pad changes, not heartbeats):
+    browser event → kernel (``to_kernel``) and → the first device sample using it
+    (``to_sample``), the last ``maxlen`` of each."""
+
+    maxlen: int = 100_000
+    to_kernel: deque[float] = field(default_factory=deque)
+    to_sample: deque[float] = field(default_factory=deque)
+
+    def __post_init__(self) -> None:
+        self.to_kernel = deque(self.to_kernel, maxlen=self.maxlen)
+        self.to_sample = deque(self.to_sample, maxlen=self.maxlen)
+
+    def summary(self) -> dict[str, float | int]:
+        """Counts and percentiles in ms (NaN without events)."""
+
+        def pct(values: deque[float], p: float) -> float:
+            return 1e3 * float(np.percentile(values, p)) if values else float("nan")
+
+        return {
+            "events": len(self.to_sample),
+            "to_kernel_p50_ms": pct(self.to_kernel, 50),
+            "to_kernel_p95_ms": pct(self.to_kernel, 95),
+            "to_sample_p50_ms": pct(self.to_sample, 50),
+            "to_sample_p95_ms": pct(self.to_sample, 95),
+            "to_sample_max_ms": pct(self.to_sample, 100),
+        }
 
 
 @dataclass(frozen=True)
@@ -169,10 +224,12 @@ class NotebookDevice(RateDevice):
 
     Attributes:
         rejected: widget states refused (malformed pad values).
+        latency: the delays of the input events (:class:`InputLatency`).
     """
 
     name = "keyboard"
     in_process = True
+    _NAMES = ("held", "pad", "beat", "stamp")
 
     def __init__(
         self,
@@ -196,9 +253,13 @@ class NotebookDevice(RateDevice):
         self._events = 0
         self._polled: tuple | None = None
         self.rejected = 0
+        self.latency = InputLatency()
+        self._stamp_seen = self._stamp_of(self.widget)[0]
+        self._unsampled: list[float] = []  # browser times of input events not sampled yet
+        self._applying: list[float] = []  # those the current read applies
         self._observing = hasattr(self.widget, "observe")
         if self._observing:
-            self.widget.observe(self._on_change, names=["held", "pad", "beat"])
+            self.widget.observe(self._on_change, names=list(self._NAMES))
         self._on_change(None)
 
     # -- widget side (any thread) ----------------------------------------------------------
@@ -213,16 +274,39 @@ class NotebookDevice(RateDevice):
         pad = np.clip(values, -1.0, 1.0) if valid else np.zeros(2)
         return held, pad, int(getattr(self.widget, "beat", 0) or 0), valid
 
+    @staticmethod
+    def _stamp_of(widget: Any) -> tuple[int, float, bool]:
+        """(sequence number, browser event time in s, whether it was input) of a message."""
+        try:
+            seq, t_ms, kind = (float(v) for v in getattr(widget, "stamp", (0, 0, 0)))
+        except (TypeError, ValueError):
+            return 0, 0.0, False
+        return int(seq), t_ms / 1e3, bool(kind)
+
     def _store(self, held: frozenset[str], pad: np.ndarray, beat: int, valid: bool) -> None:
+        received = time.time()
+        seq, t_event, is_input = self._stamp_of(self.widget)
         with self._lock:
             self._held, self._pad = held, pad
             self._events += 1
             self._polled = (held, tuple(pad), beat, valid)
             if not valid:
                 self.rejected += 1
+            fresh = seq != self._stamp_seen
+            self._stamp_seen = seq
+            if fresh and is_input and t_event > 0:
+                self.latency.to_kernel.append(received - t_event)
+                self._unsampled.append(t_event)
+        if fresh and hasattr(self.widget, "ack"):
+            self.widget.ack = seq  # tells the browser its input got through
 
     def _on_change(self, change: Any) -> None:
         self._store(*self._snapshot())
+
+    def input_latency(self) -> dict[str, float | int]:
+        """Delays of the input events so far (see :class:`InputLatency`)."""
+        with self._lock:
+            return self.latency.summary()
 
     def _poll(self) -> None:
         held, pad, beat, valid = self._snapshot()
@@ -252,15 +336,26 @@ class NotebookDevice(RateDevice):
         if not self._observing:
             self._poll()
         with self._lock:
+            self._applying, self._unsampled = self._unsampled, []  # taken with the command
             return self._events, (self._held, self._pad.copy())
 
     def _axes(self, state: tuple[frozenset[str], np.ndarray]) -> np.ndarray:
         return self.axes_command(*state)
 
+    def read(self, t: float) -> DeviceSample | None:
+        """The integrated configuration at ``t``; logs the delay of the input it applies."""
+        self._applying = []
+        sample = super().read(t)
+        if self._applying:  # (a read that returns a sample took the command with them)
+            now = time.time()
+            with self._lock:
+                self.latency.to_sample.extend(now - t_event for t_event in self._applying)
+        return sample
+
     def close(self) -> None:
         if self._observing:
             with contextlib.suppress(ValueError):  # already removed
-                self.widget.unobserve(self._on_change, names=["held", "pad", "beat"])
+                self.widget.unobserve(self._on_change, names=list(self._NAMES))
             self._observing = False
 
     def _repr_mimebundle_(self, **kwargs: Any) -> Any:

@@ -30,16 +30,28 @@ def test_focusable_and_suppresses_notebook_shortcuts(run):
     assert run["prevented"]
 
 
-def test_keys_are_sent_as_a_set_once_per_frame(run):
-    (first,) = run["afterPress"]  # two keydowns and a key repeat: one message
-    assert first["held"] == ["KeyD", "KeyW"] and first["beat"] == 1
+def test_keys_are_sent_at_once_as_a_set_with_a_stamp(run):
+    (first,) = run["atOnce"]  # the keydown itself sends, no animation frame waited
+    assert first["held"] == ["KeyW"] and first["stamp"] == [1, 1.7e12 + 3, 1]
+    second = run["afterPress"][-1]  # the key repeat sends nothing, KeyD its own message
+    assert len(run["afterPress"]) == 2 and second["held"] == ["KeyD", "KeyW"]
+    assert second["stamp"][0] == 2 and second["stamp"][2] == 1
+    assert run["afterFrame"] == []  # a message renews the command: no heartbeat right after
     assert run["afterRelease"] == []
 
 
 def test_heartbeat_only_while_held(run):
-    assert run["beatAfter176ms"] == 2  # every 100 ms, not every frame
-    assert run["sendsWhileHeld"] == 2
+    assert run["beatAfter176ms"] == 1  # every 100 ms after the last message, not every frame
+    beat = run["firstBeat"]
+    assert beat["beat"] == 1 and beat["stamp"][0] == 3 and beat["stamp"][2] == 0
+    assert run["sendsWhileHeld"] == 3
     assert run["sendsWhenIdle"] == 0 and run["framesWhenIdle"] == 0
+
+
+def test_the_widget_says_when_its_input_does_not_reach_python(run):
+    assert "Python ✓" in run["statusAcked"]
+    assert "not reaching Python for 1.5 s: a cell is running" in run["statusBlocked"]
+    assert run["blocked"] and run["unblocked"]
 
 
 def test_pad_is_clipped_to_the_unit_disc_and_recentred(run):

@@ -182,3 +182,35 @@ def test_start_begins_a_new_run_at_q0(ff):
     device.start()  # a second session: its loop time starts at 0 again
     assert device.read(0.0).q[0] == 0.0
     assert device.read(0.5).q[0] == pytest.approx(0.1)  # the key still held is commanded
+
+
+@pytest.mark.skipif(not HAS_TRAITLETS, reason="traitlets not installed")
+def test_each_message_is_acknowledged_and_input_delays_are_logged(ff):
+    import traitlets
+
+    class Fake(traitlets.HasTraits):
+        held = traitlets.List(traitlets.Unicode())
+        pad = traitlets.List(traitlets.Float(), default_value=[0.0, 0.0])
+        beat = traitlets.Int(0)
+        stamp = traitlets.List(traitlets.Float(), default_value=[0.0, 0.0, 0.0])
+        ack = traitlets.Int(0)
+
+    widget = Fake()
+    device = NotebookDevice(ff, se3([0, 0, 0]), widget)
+    device.read(0.0)
+    pressed = time.time() - 0.030  # the browser's key-down, 30 ms ago
+    with widget.hold_trait_notifications():  # one message: the keys and their stamp
+        widget.held = ["KeyW"]
+        widget.stamp = [1.0, 1e3 * pressed, 1.0]
+    assert widget.ack == 1
+    time.sleep(0.01)
+    device.read(0.5)  # the sample that applies the key
+    assert device.input_latency()["events"] == 1
+    with widget.hold_trait_notifications():  # a heartbeat: acknowledged, not an input delay
+        widget.beat = 1
+        widget.stamp = [2.0, 1e3 * time.time(), 0.0]
+    assert device.read(0.6).q[1] > 0
+    assert widget.ack == 2
+    stats = device.input_latency()
+    assert stats["events"] == 1
+    assert 30 <= stats["to_kernel_p50_ms"] < stats["to_sample_p50_ms"] < 1000
