@@ -119,16 +119,23 @@ def run_threaded(device, widget, setter):
     assert device.read(t + 1.0).q[1] == pytest.approx(y)
 
 
-@pytest.mark.skipif(not HAS_TRAITLETS, reason="traitlets not installed")
-def test_traitlets_widget_driven_from_another_thread(ff):
+def traitlets_widget():
+    """An object with the JoystickWidget's traits (observable, no browser)."""
     import traitlets
 
     class Fake(traitlets.HasTraits):
         held = traitlets.List(traitlets.Unicode())
         pad = traitlets.List(traitlets.Float(), default_value=[0.0, 0.0])
         beat = traitlets.Int(0)
+        stamp = traitlets.List(traitlets.Float(), default_value=[0.0, 0.0, 0.0])
+        ack = traitlets.Int(0)
 
-    widget = Fake()
+    return Fake()
+
+
+@pytest.mark.skipif(not HAS_TRAITLETS, reason="traitlets not installed")
+def test_traitlets_widget_driven_from_another_thread(ff):
+    widget = traitlets_widget()
     device = NotebookDevice(ff, se3([0, 0, 0]), widget)
     run_threaded(device, widget, setattr)
     device.close()
@@ -186,16 +193,7 @@ def test_start_begins_a_new_run_at_q0(ff):
 
 @pytest.mark.skipif(not HAS_TRAITLETS, reason="traitlets not installed")
 def test_each_message_is_acknowledged_and_input_delays_are_logged(ff):
-    import traitlets
-
-    class Fake(traitlets.HasTraits):
-        held = traitlets.List(traitlets.Unicode())
-        pad = traitlets.List(traitlets.Float(), default_value=[0.0, 0.0])
-        beat = traitlets.Int(0)
-        stamp = traitlets.List(traitlets.Float(), default_value=[0.0, 0.0, 0.0])
-        ack = traitlets.Int(0)
-
-    widget = Fake()
+    widget = traitlets_widget()
     device = NotebookDevice(ff, se3([0, 0, 0]), widget)
     device.read(0.0)
     pressed = time.time() - 0.030  # the browser's key-down, 30 ms ago
