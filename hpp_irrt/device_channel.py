@@ -14,11 +14,15 @@ mapped by both (in ``/dev/shm`` where there is one, so it lives in memory) and t
 ``flock`` on that same file, taken after the process's own ``threading.Lock``. The kernel
 releases an ``flock`` when its holder dies, so a device-loop process killed in the middle of
 an access cannot lock the planner out.
+
+:class:`SharedUserSource` is the planner's side: a
+:class:`~hpp_irrt.interaction.UserSource` reading the block.
 """
 
 from __future__ import annotations
 
 import contextlib
+import logging
 import mmap
 import os
 import tempfile
@@ -26,6 +30,10 @@ import threading
 import time
 
 import numpy as np
+
+from .interaction import Feedback, UserState
+
+log = logging.getLogger(__name__)
 
 try:  # POSIX
     import fcntl
@@ -46,8 +54,11 @@ except ImportError:  # pragma: no cover - Windows: the loop runs in a thread the
     FA_SEQ,
     STARTED,
     READY,
-) = range(12)
-HEADER = 12
+    LOST,
+    STALLED,
+    PLANNER_STOP,
+) = range(15)
+HEADER = 15  # LOST, STALLED: set by the session's watcher; PLANNER_STOP: by the session
 
 #: What the planner reads: (device time, q, q_before, activity, stale, connected).
 UserReading = tuple[float, np.ndarray, np.ndarray, float, bool, bool]
@@ -181,7 +192,9 @@ class SharedState:
 
     # -- reader side: the planner ----------------------------------------------------------
     def read_user(self) -> UserReading | None:
-        """The latest user state, or ``None`` before the first sample (or on a give-up)."""
+        """The latest user state, or ``None`` before the first sample (or on a give-up);
+        a loop the session's watcher found dead reads as disconnected, a stalled one as
+        stale."""
         if not self._acquire():
             return None
         try:
@@ -193,8 +206,8 @@ class SharedState:
                 b[self._q()].copy(),
                 b[self._q_before()].copy(),
                 float(b[ACTIVITY]),
-                bool(b[STALE]),
-                bool(b[CONNECTED]),
+                bool(b[STALE] or b[STALLED]),
+                bool(b[CONNECTED] and not b[LOST]),
             )
         finally:
             self._release()
@@ -229,3 +242,35 @@ class SharedState:
             return True
         finally:
             self._release()
+
+
+class SharedUserSource:
+    """The planner's side of the shared block: a :class:`~hpp_irrt.interaction.UserSource`.
+
+    A device that disconnected or went stale, or whose loop the session's watcher found dead
+    or stalled, gives states of activity 0: the planner runs as plain RRT.
+    """
+
+    def __init__(self, shared: SharedState) -> None:
+        self.shared = shared
+        self.feedback: Feedback | None = None
+        self.disconnected_at_step: int | None = None
+        self.stale_steps = 0
+        self.last: UserState | None = None
+
+    def user_state(self, step: int) -> UserState | None:
+        state = self.shared.read_user()
+        if state is None:
+            return None
+        t, q, q_before, activity, stale, connected = state
+        if not connected and self.disconnected_at_step is None:
+            self.disconnected_at_step = step
+            log.warning("device disconnected at planner step %d: going on as plain RRT", step)
+        self.stale_steps += int(stale)
+        live = connected and not stale
+        self.last = UserState(t, q, q_before, activity if live else 0.0, live)
+        return self.last
+
+    def publish(self, feedback: Feedback) -> None:
+        self.feedback = feedback
+        self.shared.write_force(feedback.fa)

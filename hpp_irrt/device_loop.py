@@ -3,17 +3,12 @@
 Where it runs
     In its own **process** by default: Pinocchio's collision calls hold the GIL, and a Python
     thread aiming at 1 kHz next to a planner gets only ~140 Hz (NOTES.md). The process is a
-    fresh interpreter (``python -c``, the way ``spawn`` starts one, never ``fork``, which
-    copies a parent's locks mid-use when the parent runs threads: Jupyter, meshcat's zmq, the
-    session's own), started in a session of its own (a terminal's Ctrl-C goes to the
-    session, which stops the loop; the loop ignores SIGINT). Unlike ``multiprocessing``'s
-    ``spawn`` it does not re-run the main program, so scripts need no ``if __name__ ==
-    "__main__":`` guard and sessions start from notebooks, REPLs and ``python -`` alike. The
-    device and the space are pickled to it: a device whose class is defined in the main
-    program (a script, a notebook cell) or that cannot be pickled (a lambda inside) is polled
-    in a thread instead, with a warning — define it in a module to get the process. Devices
-    that must live in the main process (notebook widgets) always use a thread. No start
-    method needs ``fork``.
+    fresh interpreter started by :mod:`hpp_irrt.child_process` (no ``fork``, no re-run of the
+    main program, SIGINT ignored). The device is pickled to it: a device whose class is
+    defined in the main program (a script, a notebook cell) or that cannot be pickled (a
+    lambda inside) is polled in a thread instead, with a warning — define it in a module to
+    get the process. Devices that must live in the main process (notebook widgets) always
+    use a thread. No start method needs ``fork``.
 
 The channel
     :class:`~hpp_irrt.device_channel.SharedState`: a lock-guarded shared block (a mapped file
@@ -52,12 +47,8 @@ The log
 from __future__ import annotations
 
 import logging
-import os
 import pickle
-import select
-import signal
 import subprocess
-import sys
 import threading
 import time
 import traceback
@@ -68,7 +59,8 @@ from typing import Any
 
 import numpy as np
 
-from .device_channel import CONNECTED, READY, STARTED, STOP, TICKS, SharedState
+from .child_process import Messages, exit_reason, start_child
+from .device_channel import CONNECTED, LOST, READY, STALLED, STARTED, STOP, TICKS, SharedState
 from .devices.base import Device
 from .devices.errors import DeviceDisconnected, DeviceError
 from .spaces.configuration_space import ConfigurationSpace
@@ -424,40 +416,6 @@ def run_device_loop(
     stream.send(time.perf_counter(), final=True)
 
 
-class _Messages:
-    """Length-prefixed pickles over a pipe: the loop's log, from its process to the session."""
-
-    def __init__(self, fd: int) -> None:
-        self.fd = fd
-        self._buffer = bytearray()
-
-    def send(self, message: Any) -> None:
-        data = pickle.dumps(message)
-        view = memoryview(len(data).to_bytes(8, "little") + data)
-        while view:
-            view = view[os.write(self.fd, view) :]
-
-    def receive(self, timeout: float) -> list[Any]:
-        """The messages that arrived within ``timeout`` s (raises EOFError once closed)."""
-        ready, _, _ = select.select([self.fd], [], [], timeout)
-        if ready:
-            data = os.read(self.fd, 1 << 20)
-            if not data:
-                raise EOFError("the device loop's pipe closed")
-            self._buffer += data
-        messages = []
-        while len(self._buffer) >= 8:
-            size = int.from_bytes(self._buffer[:8], "little")
-            if len(self._buffer) < 8 + size:
-                break
-            messages.append(pickle.loads(self._buffer[8 : 8 + size]))
-            del self._buffer[: 8 + size]
-        return messages
-
-    def close(self) -> None:
-        os.close(self.fd)
-
-
 _EMPTY_CHUNK: dict[str, Any] = {
     "t": [],
     "q": [],
@@ -471,21 +429,10 @@ _EMPTY_CHUNK: dict[str, Any] = {
     "duration": 0.0,
 }
 
-#: The device loop's process: ignore Ctrl-C, read the request from stdin (the parent's
-#: sys.path first, then the pickled device), run the loop; the log goes to the fd in argv.
-_BOOT = """\
-import signal; signal.signal(signal.SIGINT, signal.SIG_IGN)
-import pickle, sys
-header, payload = pickle.loads(sys.stdin.buffer.read())
-sys.path[:] = header["sys_path"]
-from hpp_irrt.device_loop import _child_main
-_child_main(header, payload, int(sys.argv[1]))
-"""
-
 
 def _child_main(header: dict[str, Any], payload: bytes, log_fd: int) -> None:
     """The device-loop process: attach the block, rebuild the device, run, report."""
-    out = _Messages(log_fd)
+    out = Messages(log_fd)
     shared = SharedState.attach(header["path"], header["nq"], header["nv"], header["lock_timeout"])
     try:
         try:
@@ -507,19 +454,11 @@ def _child_main(header: dict[str, Any], payload: bytes, log_fd: int) -> None:
         out.close()
 
 
-def _exit_reason(returncode: int | None) -> str:
-    if returncode is None:
-        return "it stopped responding"
-    if returncode < 0:
-        try:
-            return f"killed by signal {signal.Signals(-returncode).name}"
-        except ValueError:
-            return f"killed by signal {-returncode}"
-    return f"exit code {returncode}"
-
-
 class DeviceLoop:
     """Runs :func:`run_device_loop` in a process (or a thread) until :meth:`stop`.
+
+    ``shared_with_processes``: put the block in a file even for a loop in a thread, so that a
+    planner in another process can read it.
 
     Attributes:
         process: whether the loop runs in its own process.
@@ -530,7 +469,11 @@ class DeviceLoop:
     """
 
     def __init__(
-        self, device: Device, space: ConfigurationSpace, options: DeviceLoopOptions | None = None
+        self,
+        device: Device,
+        space: ConfigurationSpace,
+        options: DeviceLoopOptions | None = None,
+        shared_with_processes: bool = False,
     ) -> None:
         self.device, self.space = device, space
         self.options = options or DeviceLoopOptions()
@@ -543,7 +486,7 @@ class DeviceLoop:
         lock_timeout = self.options.lock_timeout
         self.shared = (
             SharedState.create(space.nq, space.nv, lock_timeout)
-            if self.process
+            if self.process or shared_with_processes
             else SharedState(space.nq, space.nv, lock_timeout)
         )
         self.log = DeviceLog()
@@ -551,7 +494,7 @@ class DeviceLoop:
         self.stalled = False
         self.pid: int | None = None
         self._worker: Any = None
-        self._messages: _Messages | None = None
+        self._messages: Messages | None = None
         self._watcher: threading.Thread | None = None
         self._final = threading.Event()
         self._started_at = 0.0
@@ -586,30 +529,16 @@ class DeviceLoop:
     def start(self) -> None:
         """Start the loop and the watcher that receives its log."""
         if self.process:
-            read, write = os.pipe()
             header = {
-                "sys_path": list(sys.path),
                 "path": self.shared.path,
                 "nq": self.space.nq,
                 "nv": self.space.nv,
                 "lock_timeout": self.options.lock_timeout,
             }
-            try:
-                self._worker = subprocess.Popen(
-                    [sys.executable, "-c", _BOOT, str(write)],
-                    stdin=subprocess.PIPE,
-                    pass_fds=(write,),
-                    start_new_session=True,  # a terminal's Ctrl-C is the session's to handle
-                )
-            finally:
-                os.close(write)  # the child holds the only writer: its death is an EOF here
-            self._messages = _Messages(read)
+            self._worker, self._messages = start_child(
+                f"{__name__}:_child_main", header, self._payload
+            )
             self.pid = self._worker.pid
-            try:
-                self._worker.stdin.write(pickle.dumps((header, self._payload)))
-                self._worker.stdin.close()
-            except BrokenPipeError:  # died at once: the watcher reports how
-                pass
         else:
             self._worker = threading.Thread(
                 target=run_device_loop,
@@ -635,6 +564,12 @@ class DeviceLoop:
         if kind == "final":
             self._final.set()
 
+    def _flag(self, index: int, value: bool) -> None:
+        """Tell the planner (through the block) what the watcher found."""
+        for _ in range(20):  # a give-up is brief: try again
+            if self.shared.set(index, float(value)):
+                return
+
     def _lose(self, reason: str) -> None:
         if self.lost is None and not self._final.is_set():
             elapsed = time.monotonic() - self._started_at
@@ -642,6 +577,7 @@ class DeviceLoop:
             self.log.disconnected, self.log.error = True, self.lost
             self.log.notes.append(self.lost)
             log.warning("device %r: %s", self.device.name, self.lost)
+            self._flag(LOST, True)
 
     def _watch(self) -> None:
         """Receive the log; notice a loop that died or stopped ticking."""
@@ -661,7 +597,7 @@ class DeviceLoop:
                 break
             if not self._alive():
                 if self.process:
-                    self._lose(f"process died: {_exit_reason(self._worker.poll())}")
+                    self._lose(f"process died: {exit_reason(self._worker.poll())}")
                 else:
                     self._lose("thread ended without reporting")
                 break
@@ -670,9 +606,11 @@ class DeviceLoop:
             if ticks is not None and ticks != last_ticks:
                 if self.stalled:
                     log.warning("device %r: the device loop is ticking again", self.device.name)
+                    self._flag(STALLED, False)
                 self.stalled, last_ticks, last_change = False, ticks, now
             elif last_ticks and not self.stalled and now - last_change > self.options.stale_timeout:
                 self.stalled = True
+                self._flag(STALLED, True)
                 log.warning(
                     "device %r: the device loop has not ticked for %.2f s",
                     self.device.name,
@@ -719,7 +657,7 @@ class DeviceLoop:
         self._worker = None
         if self.process:  # the reader's give-ups; a thread's loop counted both sides already
             self.log.give_ups += self.shared.give_ups
-            self.shared.close(unlink=True)
+        self.shared.close(unlink=True)
         return self.log
 
     @property

@@ -35,6 +35,7 @@ from __future__ import annotations
 import html
 import logging
 import os
+import pickle
 import threading
 import time
 from dataclasses import dataclass, field
@@ -42,13 +43,17 @@ from typing import Any
 
 import numpy as np
 
+from .device_channel import SharedUserSource
 from .device_loop import DeviceLog, DeviceLoop, DeviceLoopOptions
 from .devices import Device, DeviceError, check_device_for
 from .errors import HppIrrtError
-from .interaction import Feedback, UserState
+from .forces import Forces
+from .interaction import UserState
 from .optimizers import RandomShortcut
+from .planner_process import PlannerProcess, Progress, problem_recipe
 from .planners import IRRT, IRRTOptions, Solution
 from .planners.termination import AnyOf, ExternalStop, TerminationCondition, TimeLimit
+from .planners.tree import Tree
 from .problem import Problem
 from .session_record import SessionRecord, tree_digest
 from .steering.path import Path
@@ -58,48 +63,6 @@ log = logging.getLogger(__name__)
 
 class SessionError(HppIrrtError):
     """A session used out of order (a result asked while it runs, started twice)."""
-
-
-class SharedUserSource:
-    """The planner's side of the shared block: a :class:`~hpp_irrt.interaction.UserSource`.
-
-    A device that disconnected, went stale, or whose loop was lost (its process died, it
-    stopped ticking) gives states of activity 0: the planner runs as plain RRT.
-    """
-
-    def __init__(self, loop: DeviceLoop) -> None:
-        self.loop = loop
-        self.feedback: Feedback | None = None
-        self.disconnected_at_step: int | None = None
-        self.stale_steps = 0
-        self.last: UserState | None = None
-
-    def _disconnected(self, step: int, why: str) -> None:
-        if self.disconnected_at_step is None:
-            self.disconnected_at_step = step
-            log.warning("%s at planner step %d: going on as plain RRT", why, step)
-
-    def user_state(self, step: int) -> UserState | None:
-        if self.loop.lost is not None:
-            self._disconnected(step, "device lost")
-            last = self.last
-            return None if last is None else UserState(last.t, last.q, last.q_before, 0.0, False)
-        state = self.loop.shared.read_user()
-        if state is None:
-            return None
-        t, q, q_before, activity, stale, connected = state
-        if not connected:
-            self._disconnected(step, "device disconnected")
-        stale = stale or self.loop.stalled
-        self.stale_steps += int(stale)
-        live = connected and not stale
-        self.last = UserState(t, q, q_before, activity if live else 0.0, live)
-        return self.last
-
-    def publish(self, feedback: Feedback) -> None:
-        self.feedback = feedback
-        if self.loop.lost is None:
-            self.loop.shared.write_force(feedback.fa)
 
 
 @dataclass
@@ -126,7 +89,8 @@ class SessionStatus:
     """A running session at a glance (see :meth:`InteractiveSession.status`).
 
     Attributes:
-        state: ``"not started"``, ``"starting"``, ``"running"``, or how it ended (the
+        state: ``"not started"``, ``"starting"``, ``"planner starting"`` (a planner process
+            loading the problem), ``"running"``, or how it ended (the
             planner's termination: ``"solved"``, ``"stopped"``, ``"TimeLimit"``...; or
             ``"failed"``).
         elapsed: seconds since the planner started.
@@ -162,7 +126,13 @@ class InteractiveSession:
         seed: the planner's seed.
         loop_options: the device loop's options.
         viewer: a :class:`~hpp_irrt.viewer.PlanningViewer` to update live (optional).
-        viewer_period: seconds between live viewer updates.
+        viewer_period: seconds between live viewer updates (each sends the new edges, the
+            user's pose and three arrows, which the browser must render: more often costs
+            the widget's input latency in the same browser).
+        planner_process: run the planner in a process of its own
+            (:mod:`hpp_irrt.planner_process`) rather than a thread. Default: when the device
+            lives in this process (a notebook's widget, whose input a planner thread would
+            delay) and the problem can be rebuilt from its file.
     """
 
     def __init__(
@@ -173,7 +143,8 @@ class InteractiveSession:
         seed: int = 0,
         loop_options: DeviceLoopOptions | None = None,
         viewer: Any = None,
-        viewer_period: float = 0.1,
+        viewer_period: float = 0.25,
+        planner_process: bool | None = None,
     ) -> None:
         check_device_for(device, problem)
         self.problem, self.device = problem, device
@@ -181,9 +152,11 @@ class InteractiveSession:
         self.seed = seed
         self.loop_options = loop_options or DeviceLoopOptions()
         self.viewer, self.viewer_period = viewer, viewer_period
+        self.planner_process = planner_process
         self.planner: IRRT | None = None
         self.loop: DeviceLoop | None = None
         self.source: SharedUserSource | None = None
+        self._runner: PlannerProcess | None = None
         self._stop = ExternalStop()
         self._thread: threading.Thread | None = None
         self._done = threading.Event()
@@ -200,23 +173,38 @@ class InteractiveSession:
         stop_on_solution: bool = True,
         shortcut: bool = True,
     ) -> InteractiveSession:
-        """Start the device loop, then the planner in a background thread; return at once
-        (once the device has given its first sample, or failed to: a clear error)."""
+        """Start the device loop, then the planner in the background; return at once (once
+        the device has given its first sample, or failed to: a clear error)."""
         if not self._done.is_set():
             raise SessionError("this session is already running: stop() or wait() first")
         self._stop = ExternalStop()
-        conditions: list[TerminationCondition] = [self._stop]
+        limits: list[TerminationCondition] = []
         if time_limit is not None:
-            conditions.append(TimeLimit(time_limit))
+            limits.append(TimeLimit(time_limit))
         if termination is not None:
-            conditions.append(termination)
-        if len(conditions) == 1:
+            limits.append(termination)
+        if not limits:
             raise ValueError("a session needs a time limit or a termination condition")
         self._result, self._error, self._state = None, None, "starting"
-        loop = DeviceLoop(self.device, self.problem.space, self.loop_options)
-        source = SharedUserSource(loop)
-        planner = IRRT(self.problem, self.options, self.seed, user=source)
-        self.loop, self.source, self.planner = loop, source, planner
+        in_process = self._planner_in_process(AnyOf(*limits))
+        loop = DeviceLoop(
+            self.device, self.problem.space, self.loop_options, shared_with_processes=in_process
+        )
+        self.loop, self.source = loop, SharedUserSource(loop.shared)
+        self.planner, self._runner = None, None
+        if in_process:
+            self._runner = PlannerProcess(
+                self.problem,
+                self.options,
+                self.seed,
+                loop.shared,
+                AnyOf(*limits),
+                stop_on_solution,
+                self.viewer_period,
+                threads=max(1, (os.cpu_count() or 1) - 1),
+            )
+        else:
+            self.planner = IRRT(self.problem, self.options, self.seed, user=self.source)
         checker = self.problem.checker
         threads = checker.threads
         if loop.process and os.cpu_count() and checker.threads >= os.cpu_count():
@@ -231,6 +219,8 @@ class InteractiveSession:
                     "no sample from device %r yet: the planner starts as plain RRT",
                     self.device.name,
                 )
+            if self._runner is not None:
+                self._runner.start()
         except BaseException:
             if loop.running:
                 loop.stop()
@@ -240,7 +230,7 @@ class InteractiveSession:
         self._done.clear()
         self._thread = threading.Thread(
             target=self._background,
-            args=(AnyOf(*conditions), stop_on_solution, shortcut, threads),
+            args=(AnyOf(self._stop, *limits), stop_on_solution, shortcut, threads),
             daemon=True,
             name="hpp-irrt-planner",
         )
@@ -248,9 +238,35 @@ class InteractiveSession:
         self._thread.start()
         return self
 
+    def _planner_in_process(self, limits: AnyOf) -> bool:
+        """Whether the planner runs in a process of its own (see ``planner_process``)."""
+        wanted = self.planner_process
+        if wanted is False or (wanted is None and not self.device.in_process):
+            return False
+        if problem_recipe(self.problem) is None:
+            why = "the problem was built in code, a planner process cannot rebuild it"
+        else:
+            try:
+                pickle.dumps(limits)
+                return True
+            except Exception as exc:  # noqa: BLE001 - any pickling failure, explained
+                why = f"the termination condition cannot be sent to it ({exc})"
+        if wanted:
+            raise SessionError(f"the planner cannot run in a process of its own: {why}")
+        log.warning(
+            "device %r lives in this process, and the planner runs in a thread of it, which "
+            "delays the device's input (%s)",
+            self.device.name,
+            why,
+        )
+        return False
+
     def stop(self) -> None:
         """End a running session after the current planner step (thread-safe)."""
         self._stop.stop()
+        runner = self._runner
+        if runner is not None:
+            runner.stop()
 
     def wait(self, timeout: float | None = None) -> SessionResult:
         """Block until the session ends and return its result; Ctrl-C stops it (the result
@@ -291,21 +307,37 @@ class InteractiveSession:
         """Whether the planner is running (started and not ended)."""
         return not self._done.is_set()
 
+    def user_state(self) -> UserState | None:
+        """The last user state the planner read (``None`` before the first), from any
+        thread while the session runs (a planner process reports it every
+        ``viewer_period`` s)."""
+        runner = self._runner
+        if runner is not None and self.planner is None:
+            return None if runner.progress is None else runner.progress.user
+        return None if self.source is None else self.source.last
+
     def status(self) -> SessionStatus:
         """Where the session is (readable from any thread while it runs)."""
-        planner, loop, source = self.planner, self.loop, self.source
-        if planner is None or loop is None or source is None:
+        loop, runner = self.loop, self._runner
+        progress = None if runner is None else runner.progress
+        if runner is not None and progress is None and self.planner is None:
+            return SessionStatus("planner starting" if self.running else self._state)
+        if progress is not None and self.planner is None:
+            stats, last = progress.stats, progress.user
+            disconnected = progress.disconnected_at_step
+        elif self.planner is not None and self.source is not None:
+            stats, last = self.planner.stats, self.source.last
+            disconnected = self.source.disconnected_at_step
+        else:
             return SessionStatus(self._state)
-        stats = planner.stats
-        if loop.lost is not None:
+        if loop is not None and loop.lost is not None:
             device = f"lost: {loop.lost}"
-        elif source.disconnected_at_step is not None:
+        elif disconnected is not None:
             device = "disconnected"
-        elif source.last is not None and not source.last.connected:
+        elif last is not None and not last.connected:
             device = "stale"
         else:
             device = "ok"
-        last = source.last
         return SessionStatus(
             self._state,
             stats.time,
@@ -320,10 +352,16 @@ class InteractiveSession:
     def _background(
         self, condition: AnyOf, stop_on_solution: bool, shortcut: bool, threads: int
     ) -> None:
-        planner, loop, source = self.planner, self.loop, self.source
+        loop = self.loop
         try:
             try:
-                solution = self._plan(planner, condition, stop_on_solution)
+                if self._runner is not None:
+                    planner, solution, disconnected_at = self._plan_in_process(self._runner)
+                    self.planner = planner
+                else:
+                    planner = self.planner
+                    solution = self._plan(planner, condition, stop_on_solution)
+                    disconnected_at = self.source.disconnected_at_step
             finally:
                 device_log = loop.stop()
                 self.problem.checker.threads = threads
@@ -341,7 +379,7 @@ class InteractiveSession:
                 self.options,
                 self.device,
                 device_log,
-                source.disconnected_at_step,
+                disconnected_at,
             )
             if self.viewer is not None:
                 self._final_view(planner, solution, path)
@@ -358,11 +396,29 @@ class InteractiveSession:
 
         def after_step(planner: IRRT) -> None:
             if self.viewer is not None and time.perf_counter() >= next_view[0]:
-                self._live_view(planner)
+                self._live_view(planner.trees[0], planner.forces)
                 next_view[0] = time.perf_counter() + self.viewer_period
             time.sleep(0)  # let this process's other threads (a kernel's widgets) take the GIL
 
         return planner.solve(condition, stop_on_solution=stop_on_solution, callback=after_step)
+
+    def _plan_in_process(self, runner: PlannerProcess) -> tuple[IRRT, Solution, int | None]:
+        """Wait for the planner process, mirroring its tree for the live view."""
+        mirror = Tree(self.problem.space, self.problem.q_start)
+        warned = [False]
+
+        def on_progress(progress: Progress) -> None:
+            mirror.add_many(progress.nodes, progress.parents)
+            if progress.disconnected_at_step is not None and not warned[0]:
+                warned[0] = True
+                log.warning(
+                    "device disconnected at planner step %d: going on as plain RRT",
+                    progress.disconnected_at_step,
+                )
+            if self.viewer is not None:
+                self._live_view(mirror, progress.forces)
+
+        return runner.run(on_progress)
 
     # -- notebook panel ----------------------------------------------------------------------
     def panel(self, period: float = 0.25) -> Any:
@@ -400,12 +456,12 @@ class InteractiveSession:
             return {"text/plain": self.status().line()}
 
     # -- viewer ----------------------------------------------------------------------------
-    def _live_view(self, planner: IRRT) -> None:
+    def _live_view(self, tree: Tree, forces: Forces | None) -> None:
         viewer = self.viewer
-        viewer.update_tree(planner.trees[0])
-        if planner.forces is not None:
-            show_forces(viewer, self.problem, planner.forces)
-            viewer.show(planner.forces.q_user)
+        viewer.update_tree(tree)
+        if forces is not None:
+            show_forces(viewer, self.problem, forces)
+            viewer.show(forces.q_user)
 
     def _final_view(self, planner: IRRT, solution: Solution, path: Path | None) -> None:
         viewer = self.viewer

@@ -115,7 +115,7 @@ def test_a_killed_loop_process_is_noticed_fast_and_keeps_what_it_streamed():
 
 def test_a_loop_that_stops_ticking_is_stalled_and_the_planner_sees_no_user(caplog):
     loop = DeviceLoop(Sliding(freeze_at=0.3), space_of("freeflyer"), DeviceLoopOptions())
-    source = SharedUserSource(loop)
+    source = SharedUserSource(loop.shared)
     loop.start()
     try:
         assert loop.wait_started(timeout=10)
@@ -167,7 +167,7 @@ def test_the_loop_process_is_a_fresh_interpreter_not_a_fork():
         while not loop.shared.get(READY):
             time.sleep(0.01)
         cmdline = Path(f"/proc/{loop.pid}/cmdline").read_bytes().split(b"\0")
-        assert cmdline[1] == b"-c" and b"hpp_irrt.device_loop" in cmdline[2]
+        assert cmdline[1] == b"-c" and cmdline[4] == b"hpp_irrt.device_loop:_child_main"
         assert os.getsid(loop.pid) == loop.pid != os.getsid(0)  # its own session
     finally:
         loop.stop()

@@ -280,6 +280,7 @@ def test_killing_the_device_loop_process_is_noticed_and_the_session_goes_on(
         result = session.wait(timeout=30)
     assert noticed < 1.0, f"the session noticed the dead device loop after {noticed:.2f} s"
     assert "killed by signal SIGKILL" in caplog.text and "going on as plain RRT" in caplog.text
+    assert "device disconnected at planner step" in caplog.text
     stats = result.device_stats
     assert stats["disconnected"] and "SIGKILL" in stats["error"]
     assert stats["samples"] > 500  # the second before the kill, streamed to the session

@@ -1,7 +1,6 @@
 """Notebook 01 in a real JupyterLab (default settings) in headless Chromium: a person steers.
 
-The test starts a Jupyter server (its own config, settings and runtime directories, so
-JupyterLab runs with its defaults), opens a copy of notebook 01 switched to the keyboard
+The test starts a Jupyter server, opens a copy of notebook 01 switched to the keyboard
 device, runs its cells up to the session's start, then presses keys and drags the pad on
 the widget while the planner runs, and asks the kernel (a second client on the same kernel)
 what happened. Needs Debian's ``chromium`` (Playwright's own browser download is not
@@ -11,20 +10,19 @@ reachable here) and the test extra (``playwright``, ``jupyterlab``).
 from __future__ import annotations
 
 import json
-import os
-import re
-import secrets
-import socket
-import subprocess
-import sys
 import time
-import urllib.request
-from pathlib import Path
 
 import pytest
 
-CHROMIUM = Path("/usr/bin/chromium")
-NOTEBOOK = Path(__file__).resolve().parents[2] / "notebooks" / "01_silencer_disassembly.ipynb"
+from .jupyterlab import (
+    CHROMIUM,
+    Jupyter,
+    cell_index,
+    chromium_page,
+    keyboard_notebook,
+    open_notebook,
+    run_code_cells,
+)
 
 pytestmark = [
     pytest.mark.skipif(
@@ -34,105 +32,9 @@ pytestmark = [
 ]
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-class Jupyter:
-    """A JupyterLab server on a random port with a token, in a directory of its own."""
-
-    def __init__(self, root: Path) -> None:
-        self.root, self.port, self.token = root, free_port(), secrets.token_hex(16)
-        self.runtime = root / ".runtime"
-        env = dict(os.environ)
-        for var, sub in (
-            ("JUPYTER_CONFIG_DIR", ".config"),
-            ("JUPYTERLAB_SETTINGS_DIR", ".settings"),
-            ("JUPYTERLAB_WORKSPACES_DIR", ".workspaces"),
-            ("JUPYTER_RUNTIME_DIR", ".runtime"),
-        ):
-            env[var] = str(root / sub)
-        command = [sys.executable, "-m", "jupyterlab", "--no-browser", f"--port={self.port}"]
-        command += ["--ServerApp.ip=127.0.0.1", f"--IdentityProvider.token={self.token}"]
-        command += [f"--ServerApp.root_dir={root}"]
-        if os.geteuid() == 0:
-            command.append("--allow-root")
-        self.log = (root / "server.log").open("w")
-        self.process = subprocess.Popen(command, env=env, stdout=self.log, stderr=self.log)
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline:
-            try:
-                self.api("status")
-                return
-            except OSError:
-                time.sleep(0.2)
-        raise AssertionError(f"no Jupyter server: {(root / 'server.log').read_text()}")
-
-    @property
-    def url(self) -> str:
-        return f"http://127.0.0.1:{self.port}"
-
-    def api(self, path: str, method: str = "GET"):
-        request = urllib.request.Request(f"{self.url}/api/{path}?token={self.token}", method=method)
-        with urllib.request.urlopen(request, timeout=5) as response:
-            body = response.read()
-        return json.loads(body) if body else None
-
-    def kernel(self) -> Kernel:
-        (session,) = self.api("sessions")
-        return Kernel(self.runtime / f"kernel-{session['kernel']['id']}.json")
-
-    def close(self) -> None:
-        for kernel in self.api("kernels"):
-            self.api(f"kernels/{kernel['id']}", "DELETE")
-        self.process.terminate()
-        try:
-            self.process.wait(30)
-        except subprocess.TimeoutExpired:
-            self.process.kill()
-        self.log.close()
-
-
-class Kernel:
-    """A second client of the notebook's kernel: runs code there, returns its stdout."""
-
-    def __init__(self, connection_file: Path) -> None:
-        from jupyter_client import BlockingKernelClient
-
-        self.client = BlockingKernelClient(connection_file=str(connection_file))
-        self.client.load_connection_file()
-        self.client.start_channels()
-
-    def run(self, code: str, timeout: float = 60) -> str:
-        msg_id = self.client.execute(code)
-        out, deadline = [], time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            msg = self.client.get_iopub_msg(timeout=timeout)
-            if msg["parent_header"].get("msg_id") != msg_id:
-                continue
-            kind = msg["msg_type"]
-            if kind == "stream":
-                out.append(msg["content"]["text"])
-            elif kind == "error":
-                raise AssertionError("\n".join(msg["content"]["traceback"]))
-            elif kind == "status" and msg["content"]["execution_state"] == "idle":
-                return "".join(out)
-        raise AssertionError(f"the kernel did not answer within {timeout} s: {code}")
-
-    def value(self, expression: str):
-        return json.loads(self.run(f"import json as _j; print(_j.dumps({expression}))"))
-
-
 @pytest.fixture
 def jupyter(tmp_path):
-    import nbformat
-
-    notebook = nbformat.read(NOTEBOOK, as_version=4)
-    (choice,) = [c for c in notebook.cells if c.source.startswith('DEVICE = "simulated"')]
-    choice.source = choice.source.replace('"simulated"', '"keyboard"', 1)  # as a user would
-    nbformat.write(notebook, tmp_path / NOTEBOOK.name)
+    keyboard_notebook(tmp_path)
     server = Jupyter(tmp_path)
     yield server
     server.close()
@@ -140,44 +42,8 @@ def jupyter(tmp_path):
 
 @pytest.fixture
 def page():
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        browser = p.chromium.launch(
-            executable_path=str(CHROMIUM),
-            args=[
-                "--no-sandbox",
-                "--use-gl=angle",
-                "--use-angle=swiftshader",
-                "--enable-unsafe-swiftshader",
-            ],
-        )
-        yield browser.new_page(viewport={"width": 1400, "height": 1000})
-        browser.close()
-
-
-START_CELL = "session.start("
-
-
-def run_cells_up_to_the_start(page, jupyter) -> None:
-    """Run each code cell through the one that starts the session: select it, Shift+Enter,
-    wait for the kernel (the meshcat iframe may take the keyboard focus meanwhile)."""
-    import nbformat
-    from playwright.sync_api import expect
-
-    cells = nbformat.read(NOTEBOOK, as_version=4).cells
-    last = next(i for i, c in enumerate(cells) if c.cell_type == "code" and START_CELL in c.source)
-    page.goto(f"{jupyter.url}/lab/tree/{NOTEBOOK.name}?token={jupyter.token}")
-    page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=120_000)
-    idle = ".jp-Notebook-ExecutionIndicator[data-status='idle']"
-    page.wait_for_selector(idle, timeout=120_000)
-    for i, cell in enumerate(cells[: last + 1]):
-        if cell.cell_type != "code":
-            continue
-        prompt = page.locator(".jp-Notebook .jp-Cell").nth(i).locator(".jp-InputPrompt")
-        prompt.click()
-        page.keyboard.press("Shift+Enter")
-        expect(prompt).to_have_text(re.compile(r"\[\d+\]"), timeout=300_000)  # it ran
+    with chromium_page() as page:
+        yield page
 
 
 def status_of(widget) -> str:
@@ -185,26 +51,40 @@ def status_of(widget) -> str:
 
 
 def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(jupyter, page):
-    run_cells_up_to_the_start(page, jupyter)
+    open_notebook(page, jupyter)
+    run_code_cells(page, 0, cell_index("session.start("))
     kernel = jupyter.kernel()
     try:
         assert kernel.value("type(device).__name__") == "NotebookDevice"
         assert kernel.value("session.running"), "the start cell should return, running"
-        user_q = "session.source.last.q.tolist()"
+        user_q = "session.user_state().q.tolist()"
         widget = page.locator(".hpp-irrt-joystick").first
         widget.locator(".hpp-irrt-help").click()  # focus the widget (not the pad)
-        q0 = kernel.value(user_q)
+
+        deadline = time.monotonic() + 120
+        while kernel.value("session.user_state() is None") and time.monotonic() < deadline:
+            time.sleep(0.2)  # the planner process loads the problem, then reports
+
+        def settled() -> list[float]:
+            """The user's configuration once it stopped moving (the release got through)."""
+            q, deadline = kernel.value(user_q), time.monotonic() + 30
+            while time.monotonic() < deadline:
+                time.sleep(0.3)
+                q, before = kernel.value(user_q), q
+                if q == before:
+                    return q
+            raise AssertionError("the user's configuration never stopped moving")
 
         def hold(key: str, seconds: float = 1.0) -> None:
             page.keyboard.down(key)
             time.sleep(seconds)
             page.keyboard.up(key)
-            time.sleep(0.4)  # the release reaches the device, the planner reads it
 
+        q0 = settled()
         hold("KeyW")  # +y
-        q1 = kernel.value(user_q)
+        q1 = settled()
         hold("KeyD")  # +x
-        q2 = kernel.value(user_q)
+        q2 = settled()
         box = widget.locator(".hpp-irrt-pad").bounding_box()
         cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
         page.mouse.move(cx, cy)
@@ -212,8 +92,7 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
         page.mouse.move(cx, cy - 0.45 * box["height"], steps=5)  # the pad up: +y
         time.sleep(1.0)
         page.mouse.up()
-        time.sleep(0.4)
-        q3 = kernel.value(user_q)
+        q3 = settled()
         assert "Python ✓" in status_of(widget)  # the kernel acknowledged the input
 
         # a cell that blocks the kernel holds the widget's messages: the widget says so
@@ -226,10 +105,6 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
         time.sleep(3.0)
         unblocked = status_of(widget)
 
-        activity = kernel.value(
-            "[sum(e.state.activity > 0 for e in session.planner.events), "
-            "len(session.planner.events)]"
-        )
         latency = kernel.value("device.input_latency()")
         page.get_by_role("button", name="Stop").click()
         deadline = time.monotonic() + 60
@@ -238,6 +113,9 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
         ended = kernel.value(
             "[session.result().solution.stats.termination, session.result().device_stats]"
         )
+        events = "session.result().planner.events"
+        activity = kernel.value(f"[sum(e.state.activity > 0 for e in {events}), len({events})]")
+        in_process = kernel.value("session._runner is not None")
         kernel.run("import hpp_irrt.viewer; hpp_irrt.viewer.close_server()")
     finally:
         kernel.client.stop_channels()
@@ -253,3 +131,4 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
     assert "not reaching Python" in blocked and "Python ✓" in unblocked, (blocked, unblocked)
     termination, device_stats = ended
     assert termination == "stopped" and not device_stats["disconnected"]
+    assert in_process  # the planner ran in a process of its own: the kernel stayed free
