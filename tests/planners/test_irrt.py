@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from hpp_irrt import IRRT, RRT, IterationLimit, load_problem
 from hpp_irrt.interaction import ReplayedUser, StaticUser, UserState
@@ -65,13 +66,38 @@ def test_replayed_events_give_the_same_tree():
 
 
 def test_guidance_fades_where_the_tree_already_is(hole):
-    """A user sitting on a tree node gets no guided samples; one far ahead gets (1 - β)."""
-    planner = IRRT(hole, seed=0, user=StaticUser(hole.q_start, activity=1.0))
-    planner.start_solve()
-    planner.step()
-    on_tree = UserState(0.0, hole.q_start, hole.q_start, 1.0)
-    assert planner.guided_share(on_tree) == 0.0
-    ahead = UserState(0.0, hole.q_goal, hole.q_goal, 1.0)
-    planner.forces = planner._forces(ahead)
-    beta = planner.options.sampling.uniform_fraction
-    assert planner.guided_share(ahead) == 1.0 - beta
+    """On a grown tree: where the tree already covers what the user suggests, guided samples
+    fade out; where the user leads beyond it, they are back in full, (1 - β); in between
+    the share is (1 - β)·ℓ/σ, ℓ the suggestion's distance to the tree (by brute force)."""
+    planner = IRRT(hole, seed=0, user=StaticUser(hole.q_start, activity=0.0))
+    planner.solve(IterationLimit(800), stop_on_solution=False)  # idle user: RRT's tree
+    tree, space = planner.trees[0], hole.space
+    nodes = tree.nodes[: len(tree)]
+    assert len(tree) > 100 and not planner.stats.solved  # the start side, not the goal
+    sampling = planner.options.sampling
+    full = 1.0 - sampling.uniform_fraction
+
+    def share_and_lead(q_user, q_before):
+        state = UserState(0.0, q_user, q_before, 1.0)
+        planner.forces = planner._forces(state)
+        mean = space.integrate(q_user, sampling.gain * planner.forces.fr)
+        lead = min(space.distance(mean, node) for node in nodes)
+        return planner.guided_share(state), lead
+
+    # users idle on tree nodes: the one whose suggestion lands closest to the tree
+    candidates = nodes[:: max(1, len(nodes) // 40)]
+    deep = min(candidates, key=lambda q: share_and_lead(q, q)[1])
+    covered, lead_covered = share_and_lead(deep, deep)
+    ahead, lead_ahead = share_and_lead(hole.q_goal, hole.q_start)  # beyond the wall, leading
+    offsets = [
+        space.integrate(deep, np.array([0, 0, dz, 0, 0, 0.0])) for dz in np.linspace(0.02, 0.3, 15)
+    ]
+    between = [share_and_lead(q, deep) for q in offsets]
+    partial = [(s, lead) for s, lead in between if 0.0 < lead < sampling.sigma]
+    assert lead_covered < 0.25 * sampling.sigma and lead_ahead > sampling.sigma
+    assert covered == pytest.approx(full * lead_covered / sampling.sigma) and covered < full / 4
+    assert ahead == full
+    assert partial, "no offset of the node gave a suggestion within σ of the tree"
+    for share, lead in partial + between:
+        assert share == pytest.approx(full * min(1.0, lead / sampling.sigma))
+    assert covered < min(s for s, _ in partial) <= max(s for s, _ in partial) <= ahead
