@@ -73,18 +73,19 @@ def main() -> None:
                 start = lab.cell_index("session.start(")
                 lab.run_code_cells(page, 0, start - 1)
                 kernel = jupyter.kernel()
-                kernel.run("import time; from hpp_irrt.device_loop import DeviceLoop")
-                kernel.run("loop = DeviceLoop(device, problem.space); loop.start()")
-                baseline = press(page, kernel, args.presses)
-                kernel.run("loop.stop()")
-                lab.run_code_cells(page, start, start)  # the notebook's way: a planner process
-                process = session_phase(page, kernel, args.presses, "session")
-                thread = session_phase(
-                    page, kernel, args.presses, "thread", ", viewer=viewer, planner_process=False"
-                )
-                blind = session_phase(page, kernel, args.presses, "blind", ", viewer=None")
-                kernel.run("import hpp_irrt.viewer; hpp_irrt.viewer.close_server()")
-                kernel.client.stop_channels()
+                try:
+                    kernel.run("import time; from hpp_irrt.device_loop import DeviceLoop")
+                    kernel.run("loop = DeviceLoop(device, problem.space); loop.start()")
+                    baseline = press(page, kernel, args.presses)
+                    kernel.run("loop.stop()")
+                    lab.run_code_cells(page, start, start)  # the notebook's: a planner process
+                    process = session_phase(page, kernel, args.presses, "session")
+                    in_a_thread = ", viewer=viewer, planner_process=False"
+                    thread = session_phase(page, kernel, args.presses, "thread", in_a_thread)
+                    blind = session_phase(page, kernel, args.presses, "blind", ", viewer=None")
+                finally:
+                    kernel.run("import hpp_irrt.viewer; hpp_irrt.viewer.close_server()")
+                    kernel.client.stop_channels()
         finally:
             jupyter.close()
     print(f"key-down/up to device sample, {args.presses} presses of W per phase (ms)")

@@ -28,6 +28,7 @@ import os
 import tempfile
 import threading
 import time
+import weakref
 
 import numpy as np
 
@@ -62,6 +63,11 @@ HEADER = 15  # LOST, STALLED: set by the session's watcher; PLANNER_STOP: by the
 
 #: What the planner reads: (device time, q, q_before, activity, stale, connected).
 UserReading = tuple[float, np.ndarray, np.ndarray, float, bool, bool]
+
+
+def _remove_file(path: str) -> None:
+    with contextlib.suppress(FileNotFoundError):
+        os.unlink(path)
 
 
 def shared_directory() -> str:
@@ -109,6 +115,8 @@ class SharedState:
             os.close(fd)
         state = cls(nq, nv, lock_timeout, path)
         state.block[CONNECTED] = 1.0
+        # removed by close(unlink=True), or at the latest when this process exits
+        state._remove = weakref.finalize(state, _remove_file, path)
         return state
 
     @classmethod
@@ -124,8 +132,7 @@ class SharedState:
             os.close(self._fd)
             self._map, self._fd = None, None
         if unlink and self.path is not None:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(self.path)
+            _remove_file(self.path)
 
     # -- the lock --------------------------------------------------------------------------
     def _acquire(self) -> bool:

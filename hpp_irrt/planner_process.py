@@ -273,7 +273,7 @@ class PlannerProcess:
                     else:
                         final = message[1]
         finally:
-            self._close()
+            self.close()
         planner = IRRT(self.problem, self.options, self.seed)
         solution: Solution = final["solution"]
         planner.trees, planner.stats = solution.trees, replace(solution.stats)
@@ -281,7 +281,8 @@ class PlannerProcess:
         planner.outcomes = final["outcomes"]
         return planner, solution, final["disconnected_at_step"]
 
-    def _close(self) -> None:
+    def close(self) -> None:
+        """Stop the child if it still runs (waiting up to 10 s, then killing it)."""
         if self._child is not None and self._child.poll() is None:
             self.stop()
             try:

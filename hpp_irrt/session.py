@@ -222,6 +222,8 @@ class InteractiveSession:
             if self._runner is not None:
                 self._runner.start()
         except BaseException:
+            if self._runner is not None:
+                self._runner.close()
             if loop.running:
                 loop.stop()
             checker.threads = threads

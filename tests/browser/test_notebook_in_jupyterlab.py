@@ -116,8 +116,8 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
         events = "session.result().planner.events"
         activity = kernel.value(f"[sum(e.state.activity > 0 for e in {events}), len({events})]")
         in_process = kernel.value("session._runner is not None")
-        kernel.run("import hpp_irrt.viewer; hpp_irrt.viewer.close_server()")
     finally:
+        kernel.run("session.stop(); import hpp_irrt.viewer; hpp_irrt.viewer.close_server()")
         kernel.client.stop_channels()
 
     print("input delays (ms):", json.dumps(latency))
