@@ -106,6 +106,8 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
         unblocked = status_of(widget)
 
         latency = kernel.value("device.input_latency()")
+        panel = page.locator(".widget-html", has_text="user activity").first
+        live = panel.inner_text()  # the session's panel, updated by the kernel
         page.get_by_role("button", name="Stop").click()
         deadline = time.monotonic() + 60
         while kernel.value("session.running") and time.monotonic() < deadline:
@@ -113,6 +115,8 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
         ended = kernel.value(
             "[session.result().solution.stats.termination, session.result().device_stats]"
         )
+        page.wait_for_timeout(1000)
+        final = panel.inner_text()
         events = "session.result().planner.events"
         activity = kernel.value(f"[sum(e.state.activity > 0 for e in {events}), len({events})]")
         in_process = kernel.value("session._runner is not None")
@@ -132,3 +136,5 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
     termination, device_stats = ended
     assert termination == "stopped" and not device_stats["disconnected"]
     assert in_process  # the planner ran in a process of its own: the kernel stayed free
+    assert live.startswith("running") and " steps " in live, live
+    assert final.startswith("stopped"), final
