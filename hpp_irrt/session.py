@@ -2,9 +2,14 @@
 
 The two loops run at unrelated rates and never wait for each other (paper §3.1). The
 device loop (:mod:`hpp_irrt.device_loop`, its own process by default) writes the user's
-state into shared memory; the planner (:class:`~hpp_irrt.planners.irrt.IRRT`, in a
-background thread of this process) reads the freshest state at each step and writes ``Fa``
-back. All three regimes of the paper follow: a user faster than the planner (each step
+state into shared memory (:mod:`hpp_irrt.device_channel`); the planner
+(:class:`~hpp_irrt.planners.irrt.IRRT`) reads the freshest state at each step and writes
+``Fa`` back. The planner runs in a background thread of this process — or, when the device
+must live in this process (a notebook's widget, whose messages a planner thread would hold
+up behind the GIL), in a process of its own (:mod:`hpp_irrt.planner_process`; the live view
+and the status follow its reports, the result is the same).
+
+All three regimes of the paper follow: a user faster than the planner (each step
 takes the latest state, the tree tracks it), an idle user (activity 0: the planner explores
 as RRT and ``Fa`` shows the way — rendered on devices with force output and as an arrow),
 and any ratio of rates.
