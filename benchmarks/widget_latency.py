@@ -11,8 +11,8 @@ kernel share this machine's clock). Three phases, each with its device loop at 1
 thread of the kernel:
 
 - baseline: the kernel idle (the device loop alone, no planner);
-- process: ``session.start(...)`` as in the notebook: IRRT plans on the silencer in a process
-  of its own (the default for a widget device);
+- process: a session as the notebook's (with its live view), planning on the silencer in a
+  process of its own (the default for a widget device) and on after a solution;
 - thread: the same session with ``planner_process=False``: IRRT in a background thread of
   the kernel, holding its GIL;
 - no view: the planner process, without the live meshcat view (whose rendering competes
@@ -48,11 +48,10 @@ def press(page, kernel, presses: int) -> dict:
     return kernel.value("device.input_latency()")
 
 
-def session_phase(page, kernel, presses: int, name: str, arguments: str = "") -> dict:
-    """Start a session ``name`` from the kernel (the notebook's, if it exists), press, stop."""
-    if arguments:
-        kernel.run(f"{name} = hpp_irrt.InteractiveSession(problem, device, seed=0{arguments})")
-        kernel.run(f"{name}.start(time_limit=90)")
+def session_phase(page, kernel, presses: int, name: str, arguments: str) -> dict:
+    """Start a session ``name`` from the kernel (planning on after a solution), press, stop."""
+    kernel.run(f"{name} = hpp_irrt.InteractiveSession(problem, device, seed=0{arguments})")
+    kernel.run(f"{name}.start(time_limit=120, stop_on_solution=False)")
     kernel.run(f"while {name}.running and {name}.user_state() is None: time.sleep(0.1)")
     latency = press(page, kernel, presses)
     latency["planning at the end"] = kernel.value(f"{name}.running")
@@ -70,19 +69,18 @@ def main() -> None:
         try:
             with lab.chromium_page() as page:
                 lab.open_notebook(page, jupyter)
-                start = lab.cell_index("session.start(")
-                lab.run_code_cells(page, 0, start - 1)
+                lab.run_code_cells(page, 0, lab.cell_index("session.start(") - 1)
                 kernel = jupyter.kernel()
                 try:
                     kernel.run("import time; from hpp_irrt.device_loop import DeviceLoop")
                     kernel.run("loop = DeviceLoop(device, problem.space); loop.start()")
                     baseline = press(page, kernel, args.presses)
                     kernel.run("loop.stop()")
-                    lab.run_code_cells(page, start, start)  # the notebook's: a planner process
-                    process = session_phase(page, kernel, args.presses, "session")
-                    in_a_thread = ", viewer=viewer, planner_process=False"
-                    thread = session_phase(page, kernel, args.presses, "thread", in_a_thread)
-                    blind = session_phase(page, kernel, args.presses, "blind", ", viewer=None")
+                    n, viewed = args.presses, ", viewer=viewer"
+                    process = session_phase(page, kernel, n, "process", viewed)
+                    threaded = viewed + ", planner_process=False"
+                    thread = session_phase(page, kernel, n, "thread", threaded)
+                    blind = session_phase(page, kernel, n, "blind", ", viewer=None")
                 finally:
                     kernel.run("import hpp_irrt.viewer; hpp_irrt.viewer.close_server()")
                     kernel.client.stop_channels()

@@ -6,12 +6,17 @@
 //   pad    — [x, y] in the unit disc, the pad's deflection (y up)
 //   beat   — a counter incremented every `beat_ms` while anything is held, so that the
 //            kernel can tell a held key from a lost key-up or a closed tab (stale timeout)
-//   stamp  — [sequence number, epoch ms of the input event, 1 input / 0 heartbeat], sent
-//            with every message
+//   stamp  — [sequence number, 1 input / 0 heartbeat, epoch ms of every input event not
+//            acknowledged yet...], sent with every message
 //   ack    — set by the kernel to the last sequence number it received: the widget shows
 //            the round trip, and warns when a message stays unacknowledged `warn_after_ms`
 //            (a cell blocking the kernel: its widget messages wait until the cell ends)
 // Key changes are sent at once; pad moves are coalesced, at most one per animation frame.
+// While a message is on its way, the widget framework merges the next changes into one
+// message: a key pressed and released meanwhile would never reach the kernel. So a key-up
+// waits until the kernel acknowledged the key-down (the key counts as held one round trip
+// at least), and the stamp lists every input event not acknowledged yet, so that the
+// kernel logs the delay of each, merged or not.
 
 const CSS_CLASS = "hpp-irrt-joystick";
 
@@ -47,6 +52,9 @@ function render({ model, el }) {
   let lastBeat = -Infinity;
   let seq = Math.max(0, ...(model.get("stamp") || [0]).slice(0, 1));
   const unacked = new Map(); // sequence number -> epoch ms when sent
+  const inputs = []; // [sequence number, epoch ms of the event] of unacknowledged inputs
+  const pressed = new Map(); // key code -> sequence number of its key-down, until acknowledged
+  const releaseDue = new Set(); // keys released before their key-down was acknowledged
   let roundTrip = null;
 
   const epoch = (event) =>
@@ -85,7 +93,8 @@ function render({ model, el }) {
 
   function send(kind, time) {
     seq += 1;
-    model.set("stamp", [seq, time, kind]);
+    if (kind) inputs.push([seq, time]);
+    model.set("stamp", [seq, kind, ...inputs.map((input) => input[1])]);
     model.save_changes();
     unacked.set(seq, Date.now());
   }
@@ -129,6 +138,14 @@ function render({ model, el }) {
       if (s === ack) roundTrip = Date.now() - sent;
       unacked.delete(s);
     }
+    while (inputs.length && inputs[0][0] <= ack) inputs.shift();
+    let released = false;
+    for (const [code, s] of pressed) {
+      if (s > ack) continue;
+      pressed.delete(code); // the kernel saw it held
+      if (releaseDue.delete(code)) released = held.delete(code) || released;
+    }
+    if (released) changed(null, true);
     showStatus();
   }
 
@@ -140,19 +157,30 @@ function render({ model, el }) {
     }
     event.preventDefault(); // no scrolling with arrows or space
     event.stopPropagation(); // no notebook shortcuts
+    releaseDue.delete(event.code); // pressed again before its delayed release
     if (!held.has(event.code)) {
       held.add(event.code);
       changed(event, true);
+      pressed.set(event.code, seq);
     }
   }
 
   function onKeyUp(event) {
     event.preventDefault();
     event.stopPropagation();
-    if (held.delete(event.code)) changed(event, true);
+    if (!held.has(event.code)) return;
+    if (pressed.has(event.code)) {
+      releaseDue.add(event.code); // released once the kernel has seen the key-down
+      return;
+    }
+    held.delete(event.code);
+    changed(event, true);
   }
 
   function releaseKeys() {
+    // leaving the widget (blur, hidden tab): every key up at once, acknowledged or not
+    pressed.clear();
+    releaseDue.clear();
     if (held.size) {
       held.clear();
       changed(null, true);

@@ -22,13 +22,16 @@ Threads
     at each ``read`` instead. The device lives in the kernel's process (``in_process = True``).
 
 Is my input getting through?
-    Every message the widget sends carries a stamp (a sequence number, the browser's time of
-    the input event, and whether it was input or a heartbeat); the kernel acknowledges each
-    one (``ack``). The widget shows the round trip, and warns — "not reaching Python" — when a
-    message stays unacknowledged for ``warn_after_ms`` (a cell blocking the kernel, a dead
-    kernel). The device keeps, per input event, the time to reach the kernel and to the
-    first device sample that used it (:meth:`NotebookDevice.input_latency`; one-way times
-    need the browser and the kernel on one machine, one clock).
+    Every message the widget sends carries a stamp (a sequence number, whether it is input
+    or a heartbeat, and the browser's times of the input events not acknowledged yet); the
+    kernel acknowledges each one (``ack``). The widget shows the round trip, and warns — "not
+    reaching Python" — when a message stays unacknowledged for ``warn_after_ms`` (a cell
+    blocking the kernel, a dead kernel). While a message is on its way the widget framework
+    merges the next changes into one, so a key-up waits for the acknowledgement of its
+    key-down: a quick tap is never lost (it lasts one round trip at least). The device keeps,
+    per input event, the time to reach the kernel and to the first device sample that used
+    it (:meth:`NotebookDevice.input_latency`; one-way times need the browser and the kernel
+    on one machine, one clock).
 
 anywidget is optional (``pip install "hpp-irrt[notebooks]"``): it is imported when a widget
 is created, never when this module is.
@@ -115,8 +118,9 @@ def _joystick_widget_class() -> type:
             pad: ``[x, y]`` deflection of the pad, unit disc, y up.
             beat: heartbeat counter, incremented every ``beat_ms`` while anything is held.
             beat_ms: heartbeat period, ms.
-            stamp: ``[sequence number, browser time of the event (ms since the epoch),
-                1 for input / 0 for a heartbeat]`` of the last message.
+            stamp: ``[sequence number, 1 for input / 0 for a heartbeat, browser times (ms
+                since the epoch) of the input events not acknowledged yet...]`` of the last
+                message (the framework may merge messages: the list keeps every event).
             ack: the last sequence number the kernel received (set by the kernel).
             warn_after_ms: how long a message may stay unacknowledged before the widget
                 warns that input is not reaching Python.
@@ -131,7 +135,7 @@ def _joystick_widget_class() -> type:
         )
         beat = traitlets.Int(0).tag(sync=True)
         beat_ms = traitlets.Int(100).tag(sync=True)
-        stamp = traitlets.List(traitlets.Float(), default_value=[0.0, 0.0, 0.0]).tag(sync=True)
+        stamp = traitlets.List(traitlets.Float(), default_value=[0.0, 0.0]).tag(sync=True)
         ack = traitlets.Int(0).tag(sync=True)
         warn_after_ms = traitlets.Int(1000).tag(sync=True)
         instructions = traitlets.Unicode(INSTRUCTIONS).tag(sync=True)
@@ -255,6 +259,7 @@ class NotebookDevice(RateDevice):
         self.rejected = 0
         self.latency = InputLatency()
         self._stamp_seen = self._stamp_of(self.widget)[0]
+        self._last_input = 0.0  # browser time of the latest input event logged
         self._unsampled: list[float] = []  # browser times of input events not sampled yet
         self._applying: list[float] = []  # those the current read applies
         self._observing = hasattr(self.widget, "observe")
@@ -275,17 +280,17 @@ class NotebookDevice(RateDevice):
         return held, pad, int(getattr(self.widget, "beat", 0) or 0), valid
 
     @staticmethod
-    def _stamp_of(widget: Any) -> tuple[int, float, bool]:
-        """(sequence number, browser event time in s, whether it was input) of a message."""
+    def _stamp_of(widget: Any) -> tuple[int, list[float]]:
+        """(sequence number, browser times in s of the input events it lists) of a message."""
         try:
-            seq, t_ms, kind = (float(v) for v in getattr(widget, "stamp", (0, 0, 0)))
+            stamp = [float(v) for v in getattr(widget, "stamp", (0, 0))]
         except (TypeError, ValueError):
-            return 0, 0.0, False
-        return int(seq), t_ms / 1e3, bool(kind)
+            return 0, []
+        return (int(stamp[0]), [t / 1e3 for t in stamp[2:]]) if len(stamp) >= 2 else (0, [])
 
     def _store(self, held: frozenset[str], pad: np.ndarray, beat: int, valid: bool) -> None:
         received = time.time()
-        seq, t_event, is_input = self._stamp_of(self.widget)
+        seq, times = self._stamp_of(self.widget)
         with self._lock:
             self._held, self._pad = held, pad
             self._events += 1
@@ -294,9 +299,11 @@ class NotebookDevice(RateDevice):
                 self.rejected += 1
             fresh = seq != self._stamp_seen
             self._stamp_seen = seq
-            if fresh and is_input and t_event > 0:
-                self.latency.to_kernel.append(received - t_event)
-                self._unsampled.append(t_event)
+            for t_event in times:  # each input event once (a message lists the unacknowledged)
+                if t_event > self._last_input:
+                    self._last_input = t_event
+                    self.latency.to_kernel.append(received - t_event)
+                    self._unsampled.append(t_event)
         if fresh and hasattr(self.widget, "ack"):
             self.widget.ack = seq  # tells the browser its input got through
 

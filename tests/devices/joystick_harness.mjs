@@ -56,7 +56,7 @@ function tick(ms = 16) { now += ms; const fs = frames; frames = []; fs.forEach((
 const handlers = {};
 const model = {
   data: {
-    held: [], pad: [0, 0], beat: 0, beat_ms: 100, stamp: [0, 0, 0], ack: 0,
+    held: [], pad: [0, 0], beat: 0, beat_ms: 100, stamp: [0, 0], ack: 0,
     warn_after_ms: 1000, instructions: "help",
   },
   sent: [],
@@ -119,6 +119,13 @@ out.sendsForTwoMoves = model.sent.length - before;
 pad.dispatch("pointerup", { pointerId: 1 });
 tick();
 out.padUp = model.data.pad;
+// a tap released before the kernel saw it: the release waits for the acknowledgement
+root.dispatch("keydown", { code: "KeyR" });
+const tap = model.data.stamp[0];
+root.dispatch("keyup", { code: "KeyR" });
+out.heldBeforeAck = model.data.held;
+ack(tap);
+out.heldAfterAck = model.data.held;
 root.dispatch("keydown", { code: "KeyQ" });
 tick();
 root.blur();

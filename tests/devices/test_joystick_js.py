@@ -32,20 +32,25 @@ def test_focusable_and_suppresses_notebook_shortcuts(run):
 
 def test_keys_are_sent_at_once_as_a_set_with_a_stamp(run):
     (first,) = run["atOnce"]  # the keydown itself sends, no animation frame waited
-    assert first["held"] == ["KeyW"] and first["stamp"] == [1, 1.7e12 + 3, 1]
+    assert first["held"] == ["KeyW"] and first["stamp"] == [1, 1, 1.7e12 + 3]
     second = run["afterPress"][-1]  # the key repeat sends nothing, KeyD its own message
     assert len(run["afterPress"]) == 2 and second["held"] == ["KeyD", "KeyW"]
-    assert second["stamp"][0] == 2 and second["stamp"][2] == 1
+    assert second["stamp"] == [2, 1, 1.7e12 + 3, 1.7e12 + 5]  # both not acknowledged yet
     assert run["afterFrame"] == []  # a message renews the command: no heartbeat right after
     assert run["afterRelease"] == []
 
 
 def test_heartbeat_only_while_held(run):
     assert run["beatAfter176ms"] == 1  # every 100 ms after the last message, not every frame
-    beat = run["firstBeat"]
-    assert beat["beat"] == 1 and beat["stamp"][0] == 3 and beat["stamp"][2] == 0
+    beat = run["firstBeat"]  # a heartbeat; KeyW's event acknowledged, KeyD's not yet
+    assert beat["beat"] == 1 and beat["stamp"] == [3, 0, 1.7e12 + 5]
     assert run["sendsWhileHeld"] == 3
     assert run["sendsWhenIdle"] == 0 and run["framesWhenIdle"] == 0
+
+
+def test_a_tap_is_held_until_the_kernel_has_seen_it(run):
+    assert run["heldBeforeAck"] == ["KeyR"]  # released, but its key-down not acknowledged
+    assert run["heldAfterAck"] == []
 
 
 def test_the_widget_says_when_its_input_does_not_reach_python(run):

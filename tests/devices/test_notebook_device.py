@@ -127,7 +127,7 @@ def traitlets_widget():
         held = traitlets.List(traitlets.Unicode())
         pad = traitlets.List(traitlets.Float(), default_value=[0.0, 0.0])
         beat = traitlets.Int(0)
-        stamp = traitlets.List(traitlets.Float(), default_value=[0.0, 0.0, 0.0])
+        stamp = traitlets.List(traitlets.Float(), default_value=[0.0, 0.0])
         ack = traitlets.Int(0)
 
     return Fake()
@@ -199,14 +199,14 @@ def test_each_message_is_acknowledged_and_input_delays_are_logged(ff):
     pressed = time.time() - 0.030  # the browser's key-down, 30 ms ago
     with widget.hold_trait_notifications():  # one message: the keys and their stamp
         widget.held = ["KeyW"]
-        widget.stamp = [1.0, 1e3 * pressed, 1.0]
+        widget.stamp = [1.0, 1.0, 1e3 * pressed]
     assert widget.ack == 1
     time.sleep(0.01)
     device.read(0.5)  # the sample that applies the key
     assert device.input_latency()["events"] == 1
     with widget.hold_trait_notifications():  # a heartbeat: acknowledged, not an input delay
         widget.beat = 1
-        widget.stamp = [2.0, 1e3 * time.time(), 0.0]
+        widget.stamp = [2.0, 0.0, 1e3 * pressed]  # (still lists the key-down: logged once)
     assert device.read(0.6).q[1] > 0
     assert widget.ack == 2
     stats = device.input_latency()
