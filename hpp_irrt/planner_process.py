@@ -9,9 +9,9 @@ scheduling priority (:data:`PLANNER_NICENESS`: the browser, the Jupyter server a
 kernel, which carry the user's input, are served first), reading the user's state from the
 shared block that the device loop (a thread of the kernel) writes.
 
-The child rebuilds the problem from its recipe (:func:`problem_recipe`: the problem file,
-its scene parameters and options; a problem built in code has none, and then the planner
-stays in a thread) and refuses a rebuilt problem whose fingerprint differs. Every
+The child rebuilds the problem from its recipe (:func:`problem_recipe`: the problem file and
+the problem's fingerprint; a problem built in code has none, and then the planner stays in
+a thread) and refuses a rebuilt problem whose fingerprint differs. Every
 ``progress_period`` s it reports its statistics, the tree's new nodes and the pseudo-forces
 (:class:`Progress`: the session's live view and status follow them); at the end it sends
 the solution, the trees, the user states consumed and the counters, which the session puts
@@ -35,12 +35,12 @@ import numpy as np
 
 from .child_process import Messages, exit_reason, start_child
 from .device_channel import PLANNER_STOP, SharedState, SharedUserSource
-from .devices import problem_key
 from .errors import PlanningError
 from .forces import Forces
 from .planners import IRRT, IRRTOptions, PlannerStats, Solution
 from .planners.termination import AnyOf, TerminationCondition
 from .problem import Problem, load_problem
+from .records import fingerprint_differences, problem_fingerprint
 
 log = logging.getLogger(__name__)
 
@@ -49,42 +49,34 @@ PLANNER_NICENESS = 10
 
 
 def problem_recipe(problem: Problem) -> dict[str, Any] | None:
-    """How a fresh interpreter rebuilds ``problem`` with :func:`~hpp_irrt.load_problem`, or
-    ``None`` when it cannot (a problem built in code)."""
+    """How a fresh interpreter rebuilds ``problem``: its file and its fingerprint (scene
+    parameters and every option that decides a tree, :func:`~hpp_irrt.records.
+    problem_fingerprint`); ``None`` when it cannot (a problem built in code)."""
     if problem.source is None:
         return None
-    return {
-        "source": str(problem.source),
-        "parameters": dict(problem.parameters) or None,
-        "options": {
-            "resolution": problem.resolution,
-            "extend_step": problem.extend_step,
-            "rotation_weight": problem.rotation_weight,
-            "security_margin": problem.security_margin,
-        },
-    }
+    return {"source": str(problem.source), "fingerprint": problem_fingerprint(problem)}
 
 
-def problem_identity(problem: Problem) -> dict[str, Any]:
-    """What must match between the session's problem and the rebuilt one."""
-    return {
-        "key": problem_key(problem),
-        "resolution": problem.resolution,
-        "extend_step": problem.extend_step,
-        "security_margin": problem.security_margin,
-        "obstacles": len(problem.scene.collision_objects),
-    }
-
-
-def rebuild_problem(recipe: dict[str, Any], identity: dict[str, Any]) -> Problem:
-    """The problem of a recipe, checked against the session's ``identity``."""
-    problem = load_problem(recipe["source"], recipe["parameters"], **recipe["options"])
-    rebuilt = problem_identity(problem)
-    differ = [k for k in identity if rebuilt[k] != identity[k]]
-    if differ:
+def rebuild_problem(recipe: dict[str, Any]) -> Problem:
+    """The problem of a recipe; refused, naming what differs, if it is not the same one (a
+    problem changed after loading)."""
+    fingerprint = recipe["fingerprint"]
+    problem = load_problem(
+        recipe["source"],
+        fingerprint["parameters"] or None,
+        resolution=fingerprint["resolution"],
+        extend_step=fingerprint["extend_step"],
+        rotation_weight=fingerprint["rotation_weight"],
+        security_margin=fingerprint["security_margin"],
+        steering=fingerprint["steering"],
+        distance=fingerprint["distance"],
+    )
+    differences = fingerprint_differences(fingerprint, problem_fingerprint(problem))
+    if differences:
         raise PlanningError(
             f"the planner process rebuilt {problem.name!r} from {recipe['source']} but it "
-            f"differs from the session's problem ({', '.join(differ)}; changed after loading?)"
+            f"differs from the session's problem ({'; '.join(differences)}): changed after "
+            "loading? pass planner_process=False"
         )
     return problem
 
@@ -132,7 +124,7 @@ def _child_main(header: dict[str, Any], payload: bytes, fd: int) -> None:
     try:
         request = pickle.loads(payload)
         os.nice(request["niceness"])
-        problem = rebuild_problem(request["recipe"], request["identity"])
+        problem = rebuild_problem(request["recipe"])
         problem.checker.threads = request["threads"]
         shared = SharedState.attach(
             request["path"], problem.space.nq, problem.space.nv, request["lock_timeout"]
@@ -222,7 +214,6 @@ class PlannerProcess:
         self.problem, self.options, self.seed, self.shared = problem, options, seed, shared
         self.request = {
             "recipe": recipe,
-            "identity": problem_identity(problem),
             "options": options,
             "seed": seed,
             "path": shared.path,
@@ -277,7 +268,7 @@ class PlannerProcess:
         planner = IRRT(self.problem, self.options, self.seed)
         solution: Solution = final["solution"]
         planner.trees, planner.stats = solution.trees, replace(solution.stats)
-        planner.events, planner.forces = final["events"], final["forces"]
+        planner.guidance.events, planner.guidance.forces = final["events"], final["forces"]
         planner.outcomes = final["outcomes"]
         return planner, solution, final["disconnected_at_step"]
 

@@ -12,6 +12,7 @@ from hpp_irrt import RRT, InteractiveSession, IterationLimit, load_problem, repl
 from hpp_irrt.devices import Device, DeviceSample
 from hpp_irrt.errors import PlanningError
 from hpp_irrt.planner_process import problem_recipe
+from hpp_irrt.problem import Query
 from hpp_irrt.session import SessionError
 from hpp_irrt.session_record import SessionRecord
 from tests.conftest import hole_problem
@@ -64,6 +65,10 @@ def test_a_guided_session_in_a_process_is_followed_live_stopped_and_replays_exac
     session = InteractiveSession(narrow, Widgetlike(narrow), seed=3)
     session.start(time_limit=60, stop_on_solution=False)
     assert session._runner is not None  # the default for a device living in this process
+    assert session.status().state == "planner starting"
+    deadline = time.monotonic() + 60
+    while session.user_state() is None and time.monotonic() < deadline:
+        time.sleep(0.05)  # the child imports, rebuilds the problem, reports
     steps = []
     while len(steps) < 4:
         time.sleep(0.3)
@@ -94,9 +99,9 @@ def test_a_problem_built_in_code_keeps_the_planner_in_a_thread(tmp_path, caplog)
 
 
 def test_a_problem_changed_after_loading_is_refused_by_the_planner_process(hole):
-    hole.q_goal = hole.check_query([0.7, -0.4, -0.5, 0, 0, 0, 1], "goal")
+    hole.query = Query(hole.q_start, hole.check_query([0.7, -0.4, -0.5, 0, 0, 0, 1], "goal"))
     session = InteractiveSession(hole, Widgetlike(hole, still=True), planner_process=True)
-    with pytest.raises(PlanningError, match="rebuilt 'hole' .* differs from the session's"):
+    with pytest.raises(PlanningError, match="rebuilt 'hole' .* differs from .*q_goal"):
         session.run(time_limit=10)
 
 

@@ -74,15 +74,15 @@ def test_guidance_fades_where_the_tree_already_is(hole):
     tree, space = planner.trees[0], hole.space
     nodes = tree.nodes[: len(tree)]
     assert len(tree) > 100 and not planner.stats.solved  # the start side, not the goal
-    sampling = planner.options.sampling
+    sampling, guidance = planner.options.sampling, planner.guidance
     full = 1.0 - sampling.uniform_fraction
 
     def share_and_lead(q_user, q_before):
-        state = UserState(0.0, q_user, q_before, 1.0)
-        planner.forces = planner._forces(state)
-        mean = space.integrate(q_user, sampling.gain * planner.forces.fr)
+        guidance.state = UserState(0.0, q_user, q_before, 1.0)
+        guidance.update(tree)
+        mean = space.integrate(q_user, sampling.gain * guidance.forces.fr)
         lead = min(space.distance(mean, node) for node in nodes)
-        return planner.guided_share(state), lead
+        return guidance.share(tree), lead
 
     # users idle on tree nodes: the one whose suggestion lands closest to the tree
     candidates = nodes[:: max(1, len(nodes) // 40)]

@@ -1,0 +1,92 @@
+"""Cost of a planner iteration as the tree grows: iterations per second by tree size.
+
+RRT on a problem it cannot solve quickly (default: ``hole`` with a 0.22 m hole for a
+0.2 m cube, goal bias 0 so that the tree keeps growing), one run to ``--nodes`` nodes; the
+rate is measured over windows of iterations and reported at 1 k, 10 k, 20 k, 50 k and 100 k
+nodes, each as a ratio to the rate at 1 k nodes measured in the same run (issue target:
+>= 0.6 at 100 k). The share of time in nearest-neighbour queries and in collision checks
+is printed beside it.
+
+    python benchmarks/tree_growth.py [--problem hole] [--param hole_size=0.22]
+        [--nodes 100000] [--seed 0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from hpp_irrt import RRT, RRTOptions, load_problem
+from hpp_irrt.planners.tree import Tree
+
+MARKS = (1_000, 10_000, 20_000, 50_000, 100_000)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--problem", default="hole")
+    parser.add_argument("--param", default="hole_size=0.22")
+    parser.add_argument("--nodes", type=int, default=100_000)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    key, _, value = args.param.partition("=")
+    problem = load_problem(args.problem, {key: float(value)} if key else None)
+    planner = RRT(problem, RRTOptions(goal_bias=0.0, try_direct=False), seed=args.seed)
+    nn_seconds = [0.0]
+    nearest = Tree.nearest_many
+
+    def timed(self, Q):
+        start = time.perf_counter()
+        try:
+            return nearest(self, Q)
+        finally:
+            nn_seconds[0] += time.perf_counter() - start
+
+    Tree.nearest_many = timed
+    planner.start_solve()
+    marks = [m for m in MARKS if m <= args.nodes]
+    rows, window = [], []
+    checker = problem.checker.stats
+    while marks and len(planner.trees[0]) < args.nodes:
+        t0, it0, nn0, c0 = (
+            time.perf_counter(),
+            planner.stats.iterations,
+            nn_seconds[0],
+            checker.seconds,
+        )
+        planner.step()
+        window.append(
+            (
+                time.perf_counter() - t0,
+                planner.stats.iterations - it0,
+                nn_seconds[0] - nn0,
+                checker.seconds - c0,
+            )
+        )
+        if len(planner.trees[0]) >= marks[0]:
+            recent = window[-200:]
+            seconds = sum(w[0] for w in recent)
+            rows.append(
+                (
+                    marks.pop(0),
+                    sum(w[1] for w in recent) / seconds,
+                    sum(w[2] for w in recent) / seconds,
+                    sum(w[3] for w in recent) / seconds,
+                )
+            )
+            window.clear()
+    Tree.nearest_many = nearest
+    base = rows[0][1]
+    print(f"{args.problem} {args.param}: RRT, seed {args.seed}, rates over the last <= 200 steps")
+    print(
+        f"{'nodes':>8} {'iterations/s':>13} {'ratio to 1k':>12} {'NN share':>9}"
+        f" {'collision share':>16}"
+    )
+    for nodes, rate, nn, coll in rows:
+        print(f"{nodes:>8} {rate:>13.0f} {rate / base:>12.2f} {nn:>9.0%} {coll:>16.0%}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
