@@ -52,6 +52,8 @@ def plan(
     path, spent = solution.path, 0.0
     if path is not None:
         start = time.perf_counter()
-        path = RandomShortcut(problem, shortcut, seed).optimize(path, solution.stats.time)
+        path = RandomShortcut(problem, shortcut, seed).optimize(
+            path, solution.stats.collision_checks
+        )
         spent = time.perf_counter() - start
     return record(problem, planner, solution, path, spent), solution, path

@@ -378,7 +378,7 @@ class InteractiveSession:
             if path is not None and shortcut:
                 start = time.perf_counter()
                 path = RandomShortcut(self.problem, seed=self.seed).optimize(
-                    path, solution.stats.time
+                    path, solution.stats.collision_checks
                 )
                 spent = time.perf_counter() - start
             record = SessionRecord.from_run(

@@ -35,7 +35,7 @@ def test_uniform_fraction_is_beta():
     )
     planner.start_solve()
     q_user = np.array([0.5, 0.5, 0.5, 0, 0, 0, 1])
-    planner._state = UserState(0.0, q_user, q_user, activity=1.0)
+    planner.guidance.state = UserState(0.0, q_user, q_user, activity=1.0)
     Q = planner.sample(20000)
     near = np.linalg.norm(Q[:, :3] - q_user[:3], axis=1) < 0.06
     # uniform samples land that close with probability ~(4/3 π 0.06³)/8 ≈ 1e-4: negligible
@@ -51,7 +51,7 @@ def test_activity_scales_the_guided_share():
     )
     planner.start_solve()
     q_user = np.array([0.5, 0.5, 0.5, 0, 0, 0, 1])
-    planner._state = UserState(0.0, q_user, q_user, activity=0.25)
+    planner.guidance.state = UserState(0.0, q_user, q_user, activity=0.25)
     Q = planner.sample(20000)
     near = np.linalg.norm(Q[:, :3] - q_user[:3], axis=1) < 0.06
     assert near.mean() == pytest.approx(0.25, abs=0.015)

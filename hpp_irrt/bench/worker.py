@@ -74,7 +74,9 @@ def run_ours(spec: RunSpec, problem: Problem) -> dict[str, Any]:
         path, spent = solution.path, 0.0
         if path is not None:
             t0 = time.perf_counter()
-            path = RandomShortcut(problem, None, spec.seed).optimize(path, solution.stats.time)
+            path = RandomShortcut(problem, None, spec.seed).optimize(
+                path, solution.stats.collision_checks
+            )
             spent = time.perf_counter() - t0
     st = solution.stats
     return {

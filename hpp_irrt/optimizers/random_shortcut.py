@@ -1,6 +1,9 @@
 """Random shortcut (Geraerts & Overmars 2007): replace random sub-paths by direct edges.
 
-Each round draws ``batch_size`` random pairs of parameters ``s0 < s1`` on the path, joins
+A greedy pass comes first (``greedy``): from the start, the local paths to every later
+waypoint are validated in one batched call and the farthest valid one is kept, then again
+from there — it removes most of a planner's detours for a few calls. Then each round draws
+``batch_size`` random pairs of parameters ``s0 < s1`` on the path, joins
 ``q(s0) → q(s1)`` with the steering method (the problem's, or the one given), validates those
 local paths in one batched call, and applies the valid one that shortens the path most. The
 pieces kept are extracted from the path's own local paths, so a shortcut of a Bézier path
@@ -32,19 +35,22 @@ class RandomShortcutOptions:
             gain, ``group`` at a time, until one is valid.
         group: candidates validated per batched call.
         time_limit: seconds; stop earlier when reached (``None``: no limit).
-        time_share: with ``optimize(path, planning_time=T)``, a budget of ``time_share·T``
-            seconds (at least ``min_time``) when ``time_limit`` is ``None`` — the
-            shortcut then costs at most that share of the planning.
-        min_time: smallest budget of ``time_share`` (s).
+        check_share: with ``optimize(path, planning_checks=N)``, stop once the shortcut has
+            spent ``check_share·N`` collision checks (at least ``min_checks``): it then costs
+            about that share of the planning, and — unlike a time budget — gives the same
+            path for the same seed on any machine.
+        min_checks: smallest budget of ``check_share``.
         min_gain: smallest length reduction (metric units) worth a shortcut.
+        greedy: start with the greedy pass over the waypoints (module docstring).
     """
 
     rounds: int = 100
     batch_size: int = 16
     group: int = 4
     time_limit: float | None = None
-    time_share: float = 0.5
-    min_time: float = 0.01
+    check_share: float = 1.0
+    min_checks: int = 5000
+    greedy: bool = True
     min_gain: float = 1e-6
 
 
@@ -66,21 +72,27 @@ class RandomShortcut:
         self.steering = steering if steering is not None else problem.steering
         self.validation = validation if validation is not None else problem.path_validation
 
-    def optimize(self, path: Path | None, planning_time: float | None = None) -> Path:
-        """A path no longer than ``path`` with the same end points; ``planning_time`` (s)
-        bounds the work to ``time_share`` of it (see :class:`RandomShortcutOptions`)."""
+    def optimize(self, path: Path | None, planning_checks: int | None = None) -> Path:
+        """A path no longer than ``path`` with the same end points; ``planning_checks`` (the
+        planner's collision checks) bounds the work to ``check_share`` of it (see
+        :class:`RandomShortcutOptions`)."""
         if not isinstance(path, Path):
             raise PlanningError(
                 f"RandomShortcut.optimize needs a Path, got {type(path).__name__} (did the "
                 "planner solve? check solution.solved before optimising)"
             )
         opts = self.options
-        budget = opts.time_limit
-        if budget is None and planning_time is not None:
-            budget = max(opts.time_share * planning_time, opts.min_time)
-        deadline = time.perf_counter() + budget if budget is not None else float("inf")
+        deadline = time.perf_counter() + opts.time_limit if opts.time_limit else float("inf")
+        stats = self.problem.checker.stats
+        checks = float("inf")
+        if planning_checks is not None:
+            checks = stats.checks + max(opts.check_share * planning_checks, opts.min_checks)
+        if opts.greedy:
+            path = self.greedy(path)
         for _ in range(opts.rounds):
-            if time.perf_counter() > deadline or len(path) < 3 or path.length <= 0:
+            if time.perf_counter() > deadline or stats.checks >= checks:
+                break
+            if len(path) < 3 or path.length <= 0:
                 break
             s = np.sort(self.rng.uniform(0.0, path.length, size=(opts.batch_size, 2)), axis=1)
             Q0, Q1 = path.eval_many(s[:, 0]), path.eval_many(s[:, 1])
@@ -101,3 +113,30 @@ class RandomShortcut:
             link = Path(self.problem.space, local_paths=links.take(np.array([best])))
             path = Path.concatenate([path.extract(0.0, s0), link, path.extract(s1, path.length)])
         return path
+
+    def greedy(self, path: Path) -> Path:
+        """From each kept waypoint, jump to the farthest later waypoint whose local path is
+        valid and shorter than the path between them (batched: one call per jump)."""
+        waypoints, cumulative = path.waypoints, path.cumulative
+        i, pieces = 0, []
+        while i < len(waypoints) - 1:
+            later = np.arange(i + 2, len(waypoints))
+            best = None
+            if later.size:
+                links, joined = self.steering.steer(
+                    np.repeat(waypoints[i : i + 1], later.size, 0), waypoints[later]
+                )
+                along = cumulative[later] - cumulative[i]
+                useful = np.flatnonzero(joined & (links.length < along - self.options.min_gain))
+                if useful.size:
+                    valid = self.validation.validate(links.take(useful)).valid
+                    if valid.any():
+                        k = int(useful[np.flatnonzero(valid)[-1]])
+                        best = (int(later[k]), links.take(np.array([k])))
+            if best is None:
+                pieces.append(path.extract(cumulative[i], cumulative[i + 1]))
+                i += 1
+            else:
+                pieces.append(Path(self.problem.space, local_paths=best[1]))
+                i = best[0]
+        return Path.concatenate(pieces) if pieces else path

@@ -180,7 +180,11 @@ def run_code_cells(page, first: int, last: int) -> None:
         prompt = page.locator(".jp-Notebook .jp-Cell").nth(i).locator(".jp-InputPrompt")
         for _ in range(10):  # a press can be lost while the page is busy: press again
             dialogs = page.locator(".jp-Dialog")
-            if dialogs.count():
+            ask = page.locator(".jp-Dialog", has_text="Select Kernel")
+            if ask.count():  # a slow kernel start under load: accept the notebook's kernel
+                ask.get_by_role("button", name="Select", exact=True).click()
+                time.sleep(0.5)
+            elif dialogs.count():
                 raise AssertionError(f"JupyterLab shows a dialog: {dialogs.all_inner_texts()}")
             prompt.click()
             page.keyboard.press("Shift+Enter")
