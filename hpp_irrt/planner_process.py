@@ -37,7 +37,7 @@ from .child_process import Messages, exit_reason, start_child
 from .device_channel import PLANNER_STOP, SharedState, SharedUserSource
 from .errors import PlanningError
 from .forces import Forces
-from .planners import IRRT, IRRTOptions, PlannerStats, Solution
+from .planners import IRRT, IRRTOptions, PlannerStats, Solution, interactive_planner
 from .planners.termination import AnyOf, TerminationCondition
 from .problem import Problem, load_problem
 from .records import fingerprint_differences, problem_fingerprint
@@ -130,7 +130,9 @@ def _child_main(header: dict[str, Any], payload: bytes, fd: int) -> None:
             request["path"], problem.space.nq, problem.space.nv, request["lock_timeout"]
         )
         source = SharedUserSource(shared)
-        planner = IRRT(problem, request["options"], request["seed"], user=source)
+        planner = interactive_planner(request["options"])(
+            problem, request["options"], request["seed"], user=source
+        )
         period, sent, next_report = request["progress_period"], [1], [0.0]
 
         def report(planner: IRRT) -> None:
@@ -265,7 +267,7 @@ class PlannerProcess:
                         final = message[1]
         finally:
             self.close()
-        planner = IRRT(self.problem, self.options, self.seed)
+        planner = interactive_planner(self.options)(self.problem, self.options, self.seed)
         solution: Solution = final["solution"]
         planner.trees, planner.stats = solution.trees, replace(solution.stats)
         planner.guidance.events, planner.guidance.forces = final["events"], final["forces"]

@@ -193,11 +193,13 @@ def _file_differences(recorded: list, given: list) -> list[str]:
     return out or ["files: recorded in another order"]
 
 
-def tree_digest(tree: Tree) -> str:
-    """SHA-256 of a tree's nodes and parents (equal digests: identical trees)."""
+def tree_digest(trees: Tree | list[Tree]) -> str:
+    """SHA-256 of the nodes and parents of a tree, or of a planner's trees in order (equal
+    digests: identical trees; one tree gives the digest it always had)."""
     h = hashlib.sha256()
-    h.update(np.ascontiguousarray(tree.nodes).tobytes())
-    h.update(np.ascontiguousarray(tree.parents).tobytes())
+    for tree in [trees] if isinstance(trees, Tree) else trees:
+        h.update(np.ascontiguousarray(tree.nodes).tobytes())
+        h.update(np.ascontiguousarray(tree.parents).tobytes())
     return h.hexdigest()
 
 
@@ -206,11 +208,14 @@ def events_digest(event_list: list[dict[str, Any]]) -> str:
     return hashlib.sha256(json.dumps(event_list, sort_keys=True).encode()).hexdigest()
 
 
-def _options_from_dict(data: dict[str, Any]) -> IRRTOptions:
+def _options_from_dict(data: dict[str, Any], planner: str = "irrt") -> IRRTOptions:
+    from .planners import INTERACTIVE_PLANNERS
+
     data = dict(data)
     forces = ForceOptions(**data.pop("forces", {}))
     sampling = SamplingOptions(**data.pop("sampling", {}))
-    return IRRTOptions(**data, forces=forces, sampling=sampling)
+    options = INTERACTIVE_PLANNERS.get(planner, INTERACTIVE_PLANNERS["irrt"]).Options
+    return options(**data, forces=forces, sampling=sampling)
 
 
 def _waypoints(path: Any) -> list[list[float]]:
@@ -510,7 +515,7 @@ class SessionRecord(Record):
             kind="session",
             **_run_values(planner, solution, solution.path, 0.0),
             options=dataclasses.asdict(options),
-            tree_digest=tree_digest(planner.trees[0]),
+            tree_digest=tree_digest(planner.trees),
             event_list=event_list,
             event_count=len(event_list),
             events_digest=events_digest(event_list),
@@ -556,7 +561,7 @@ class SessionRecord(Record):
         return [InteractionEvent(int(e["step"]), UserState.from_dict(e)) for e in self.event_list]
 
     def planner_options(self) -> IRRTOptions:
-        return _options_from_dict(self.options)
+        return _options_from_dict(self.options, self.planner)
 
 
 #: Names kept for the record formats they replace.

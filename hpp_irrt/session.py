@@ -56,7 +56,7 @@ from .forces import Forces
 from .interaction import UserState
 from .optimizers import RandomShortcut
 from .planner_process import PlannerProcess, Progress, problem_recipe
-from .planners import IRRT, IRRTOptions, Solution
+from .planners import IRRT, IRRTOptions, Solution, interactive_planner
 from .planners.termination import AnyOf, ExternalStop, TerminationCondition, TimeLimit
 from .planners.tree import Tree
 from .problem import Problem
@@ -127,7 +127,8 @@ class InteractiveSession:
         problem: the planning problem.
         device: the interaction device (its ``nq`` must match the problem's; one made by
             :func:`~hpp_irrt.devices.make_device` for another problem is refused).
-        options: the planner's options (defaults of :class:`IRRTOptions`).
+        options: the planner's options (defaults of :class:`IRRTOptions`); their type picks
+            the planner: :class:`~hpp_irrt.planners.BiIRRTOptions` for the bidirectional IRRT.
         seed: the planner's seed.
         loop_options: the device loop's options.
         viewer: a :class:`~hpp_irrt.viewer.PlanningViewer` to update live (optional).
@@ -209,7 +210,8 @@ class InteractiveSession:
                 threads=max(1, (os.cpu_count() or 1) - 1),
             )
         else:
-            self.planner = IRRT(self.problem, self.options, self.seed, user=self.source)
+            planner = interactive_planner(self.options)
+            self.planner = planner(self.problem, self.options, self.seed, user=self.source)
         checker = self.problem.checker
         threads = checker.threads
         if loop.process and os.cpu_count() and checker.threads >= os.cpu_count():
@@ -519,8 +521,9 @@ def replay(record: SessionRecord, problem: Problem | None = None) -> tuple[Solut
 
     problem = problem or record.load_problem()
     record.check_problem(problem)
-    planner = IRRT(
-        problem, record.planner_options(), record.seed, user=ReplayedUser(record.events())
+    options = record.planner_options()
+    planner = interactive_planner(options)(
+        problem, options, record.seed, user=ReplayedUser(record.events())
     )
     planner.start_solve()
     solved = False
@@ -528,7 +531,7 @@ def replay(record: SessionRecord, problem: Problem | None = None) -> tuple[Solut
         solved = planner.step() or solved
     planner.stats.termination = "replayed"
     solution = planner.finish_solve()
-    return solution, planner, tree_digest(planner.trees[0]) == record.tree_digest
+    return solution, planner, tree_digest(planner.trees) == record.tree_digest
 
 
 __all__ = [

@@ -141,7 +141,7 @@ def make_plots(results: list[RunResult], folder: str | Path) -> dict[str, Path]:
         plt.close(fig)
         figures[f"success vs {parameter}, {problem}"] = file
 
-    irrt = [label for label in labels if label.startswith("irrt:")]
+    irrt = [label for label in labels if label.startswith(("irrt:", "birrt:"))]
     if irrt:
         fig, ax = plt.subplots(figsize=(7, 4.2))
         width = 0.8 / len(irrt)

@@ -94,8 +94,8 @@ def render(
     configs = analysis.configs_in_order(results)
     sessions = _load_machine(folder)
     machine = sessions[0]
-    irrt = [lb for lb in labels if lb.startswith("irrt:")]
-    peers = [lb for lb in labels if not lb.startswith("irrt:")]
+    irrt = [lb for lb in labels if lb.startswith(("irrt:", "birrt:"))]
+    peers = [lb for lb in labels if not lb.startswith(("irrt:", "birrt:"))]
     expected = len(config.runs()) - sum(
         1 for r in config.runs() if not availability.runnable(r.planner)
     )

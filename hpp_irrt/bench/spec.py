@@ -8,9 +8,10 @@ problem
     (``--sweep hole_size=0.34,0.30``) expands every problem whose scene generator takes
     that parameter into one configuration per value.
 planner
-    ``irrt``, ``rrt``, ``rrtconnect`` (ours), ``ompl:NAME`` (any OMPL geometric planner,
+    ``irrt``, ``birrt``, ``rrt``, ``rrtconnect`` (ours), ``ompl:NAME`` (any OMPL geometric planner,
     e.g. ``ompl:RRTConnect``), ``hpp:NAME`` (an HPP path planner, e.g.
-    ``hpp:BiRRTPlanner``). ``irrt`` runs once per simulated-user level (``--users``).
+    ``hpp:BiRRTPlanner``). ``irrt`` and ``birrt`` run once per simulated-user level
+    (``--users``).
 seeds
     ``A:B`` (``A`` … ``B − 1``), or a comma list ``0,3,7``.
 time limits
@@ -29,8 +30,10 @@ from typing import Any
 from ..errors import HppIrrtError
 from ..scene_generators import parameter_value
 
-#: Planners of hpp-irrt that a campaign can run (``irrt`` needs a simulated user level).
-OUR_PLANNERS = ("irrt", "rrt", "rrtconnect")
+#: Planners of hpp-irrt that a campaign can run (``irrt``, ``birrt`` need a user level).
+OUR_PLANNERS = ("irrt", "birrt", "rrt", "rrtconnect")
+#: Our planners guided by a simulated user.
+GUIDED = ("irrt", "birrt")
 #: Levels of the simulated user (:data:`hpp_irrt.devices.DEXTERITIES`).
 USERS = ("novice", "medium", "expert")
 #: Peer libraries, by prefix, and how to install each.
@@ -246,7 +249,7 @@ class CampaignConfig:
                 limit = self.limit_for(problem)
                 for planner in self.planners:
                     users = (
-                        self.users if (planner.library, planner.name) == ("ours", "irrt") else [""]
+                        self.users if planner.library == "ours" and planner.name in GUIDED else [""]
                     )
                     for user in users:
                         runs.append(

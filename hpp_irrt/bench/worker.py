@@ -40,17 +40,20 @@ def run_ours(spec: RunSpec, problem: Problem) -> dict[str, Any]:
     import time
 
     from ..optimizers import RandomShortcut
+    from ..planners import Extension
     from ..planners.termination import IterationLimit, TimeLimit
     from ..run import make_planner
 
     extra: dict[str, Any] = {}
     limit = IterationLimit(spec.iteration_limit) if spec.iteration_limit else None
-    if spec.planner.name == "irrt":
+    if spec.planner.name in ("irrt", "birrt"):
         from ..devices import make_device
+        from ..planners import INTERACTIVE_PLANNERS
         from ..session import InteractiveSession
 
         device = make_device("simulated", problem, spec.user, spec.seed)
-        session = InteractiveSession(problem, device, seed=spec.seed)
+        options = INTERACTIVE_PLANNERS[spec.planner.name].Options()
+        session = InteractiveSession(problem, device, options, seed=spec.seed)
         result = session.run(time_limit=spec.time_limit, termination=limit)
         solution, path, spent = result.solution, result.path, result.shortcut_time
         stats = result.device_stats
@@ -58,13 +61,9 @@ def run_ours(spec: RunSpec, problem: Problem) -> dict[str, Any]:
             k: stats.get(k)
             for k in ("loop_rate_hz", "period_p99_ms", "samples", "rejected", "disconnected")
         }
-        extra["outcomes"] = dict(
-            zip(
-                ("collision", "obstacle", "advanced", "reached"),
-                result.planner.outcomes.tolist(),
-                strict=True,
-            )
-        )
+        extra["outcomes"] = {
+            e.name.lower(): int(n) for e, n in zip(Extension, result.planner.outcomes, strict=True)
+        }
     else:
         planner = make_planner(spec.planner.name, problem, spec.seed)
         condition = (

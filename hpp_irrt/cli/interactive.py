@@ -29,6 +29,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "shorten the path, report; --record saves the session for an exact replay.",
     )
     add_problem_arguments(p)
+    p.add_argument(
+        "--planner",
+        choices=("irrt", "birrt"),
+        default="irrt",
+        help="irrt: the paper's Interactive-RRT (one tree from the start); birrt: the "
+        "bidirectional IRRT (RRT-Connect, the user guiding the tree nearer to them)",
+    )
     p.add_argument("--device", choices=DEVICE_KINDS, default="simulated", help="device")
     p.add_argument(
         "--dexterity", choices=tuple(DEXTERITIES), default="medium", help="simulated user's level"
@@ -68,7 +75,10 @@ def run(args: argparse.Namespace) -> int:
         if args.live:
             out(f"meshcat: {viewer.url()}")
     try:
-        session = InteractiveSession(problem, device, seed=args.seed, viewer=viewer)
+        from ..planners import INTERACTIVE_PLANNERS
+
+        options = INTERACTIVE_PLANNERS[args.planner].Options()
+        session = InteractiveSession(problem, device, options, seed=args.seed, viewer=viewer)
         with Progress(lambda: session.planner, args.time_limit, enabled=not args.quiet):
             result = session.run(time_limit=args.time_limit)
         stats = result.device_stats

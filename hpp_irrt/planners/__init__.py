@@ -12,6 +12,15 @@ from .irrt import IRRT, IRRTOptions
 from .rrt import RRT, RRTOptions
 from .rrt_connect import RRTConnect, RRTConnectOptions
 
+#: Planners a user guides (sessions, replays): by name, and by the type of their options.
+INTERACTIVE_PLANNERS: dict[str, type[Planner]] = {"irrt": IRRT, "birrt": BiIRRT}
+
+
+def interactive_planner(options) -> type[Planner]:
+    """The interactive planner whose options ``options`` are (IRRT or the bidirectional)."""
+    return BiIRRT if isinstance(options, BiIRRTOptions) else IRRT
+
+
 PLANNERS: dict[str, type[Planner]] = {
     "rrt": RRT,
     "rrtconnect": RRTConnect,
@@ -20,6 +29,8 @@ PLANNERS: dict[str, type[Planner]] = {
 }
 
 __all__ = [
+    "INTERACTIVE_PLANNERS",
+    "interactive_planner",
     "BiIRRT",
     "BiIRRTOptions",
     "IRRT",

@@ -134,7 +134,8 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
     assert latency["events"] >= 4
     assert "not reaching Python" in blocked and "Python ✓" in unblocked, (blocked, unblocked)
     termination, device_stats = ended
-    assert termination == "stopped" and not device_stats["disconnected"]
+    # the Stop button ends a running session; one that solved the silencer first has ended
+    assert termination in ("stopped", "solved") and not device_stats["disconnected"]
     assert in_process  # the planner ran in a process of its own: the kernel stayed free
     assert live.startswith("running") and " steps " in live, live
-    assert final.startswith("stopped"), final
+    assert final.startswith(termination), final

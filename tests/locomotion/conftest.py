@@ -91,10 +91,13 @@ def distance_to_polyline(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
     return np.min(np.linalg.norm(points[:, None] - proj, axis=2), axis=1)
 
 
-def check_limits(traj: RootTrajectory, limits: LocomotionLimits, tol: float = 1e-3) -> None:
-    t = np.arange(0.0, traj.duration, 2e-3)
+def check_limits(
+    traj: RootTrajectory, limits: LocomotionLimits, tol: float = 1e-3, window: float = 0.0
+) -> None:
+    """Speeds at every 2 ms; accelerations instantaneous, or over ``window`` seconds."""
+    t = np.arange(0.0, traj.duration - window, 2e-3)
     c = traj.controls(t)
-    r = traj.control_rates(t)
+    r = traj.control_rates(t) if window == 0 else (traj.controls(t + window) - c) / window
     assert c[:, 0].max() <= limits.forward_speed + tol
     assert c[:, 0].min() >= -limits.backward_speed - tol
     assert np.abs(c[:, 1]).max() <= limits.angular_speed + tol

@@ -119,9 +119,14 @@ def test_the_animated_heading_is_the_planned_one(apartment_walks):
         assert np.degrees(error.max()) < 1.0, w.seed
 
 
-def test_the_walks_respect_the_gait_limits(apartment_walks, library):
+def test_the_walks_respect_the_gait_limits(apartment, apartment_walks, library):
+    # Bézier walks: a shortcut's join leaves sub-centimetre remnants of curves whose curvature
+    # changes fast; at full speed the turning rate then jumps by ~0.01 rad/s within a
+    # millisecond — a spike of the instantaneous ω̇ no gait cycle (~1 s) can show, so their
+    # accelerations are measured over 20 ms
+    window = 0.02 if apartment.steering.kind == "bezier" else 0.0
     for w in apartment_walks:
-        check_limits(w.trajectory, library.limits)
+        check_limits(w.trajectory, library.limits, window=window)
 
 
 def test_a_colliding_root_path_is_not_animated(apartment, controller):
