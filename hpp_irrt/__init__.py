@@ -41,6 +41,7 @@ from .spaces.configuration_space import ConfigurationSpace
 from .steering import SteeringMethod, StraightSteering
 from .steering.path import Path
 from .validation.collision import CollisionChecker
+from .validation.continuous import ContinuousPathValidation
 from .validation.discretized import DiscretizedPathValidation, certified_margin
 
 __version__ = "0.1.0"
@@ -95,6 +96,7 @@ __all__ = [
     "CollisionChecker",
     "ConfigurationError",
     "ConfigurationSpace",
+    "ContinuousPathValidation",
     "DiscretizedPathValidation",
     "Extension",
     "ExternalStop",

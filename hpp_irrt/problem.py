@@ -30,6 +30,8 @@ Problem files (``scenes/problems/<name>.toml``; a user's own file is loaded the 
     [planner]                              # optional defaults
     resolution = 0.01
     extend_step = 0.2
+    validation = "continuous"              # continuous (certified, no margin) | discretized
+    # security_margin = 0.0                # m; default 0 (continuous) or the certified margin
     steering = "straight"                  # straight | bezier (planar roots)
     distance = "weighted"                  # weighted | forward (planar roots)
     # [planner.bezier] max_curvature = 1.33     (1/m)
@@ -57,7 +59,9 @@ from .spaces.configuration_space import ConfigurationSpace
 from .spaces.distances import Distance, make_distance
 from .steering import SteeringMethod, make_steering
 from .steering.point_speed import lever_arms
+from .validation.base import PathValidation
 from .validation.collision import CollisionChecker
+from .validation.continuous import ContinuousPathValidation
 from .validation.discretized import DiscretizedPathValidation, certified_margin
 
 if sys.version_info >= (3, 11):
@@ -68,6 +72,12 @@ else:  # pragma: no cover
 log = logging.getLogger(__name__)
 
 _TRANSLATION_DIMS = {"freeflyer": 3, "planar": 2, "translation2d": 2}
+
+#: path validations by name (``[planner] validation``)
+VALIDATIONS = {
+    "continuous": ContinuousPathValidation,
+    "discretized": DiscretizedPathValidation,
+}
 
 
 @dataclass(frozen=True)
@@ -93,8 +103,14 @@ class Problem:
         extend_step: RRT extension length ε, metric units.
         rotation_weight: metres per radian in the natural metric (default: the robot's
             radius).
-        security_margin: collision margin (m); ``None`` means :func:`certified_margin`,
-            which makes discretised edges collision free between samples too.
+        validation: ``"continuous"`` (default: edges certified collision free without a
+            margin, :class:`~hpp_irrt.validation.ContinuousPathValidation`) or
+            ``"discretized"`` (samples every ``resolution``, certified by the checker's
+            security margin, :class:`~hpp_irrt.validation.DiscretizedPathValidation`).
+        security_margin: collision margin (m), honoured by every check; ``None`` means 0 with
+            continuous validation and :func:`certified_margin` with discretized validation
+            (which makes its edges collision free between samples too; 0 leaves them
+            uncertified).
         steering: ``"straight"`` | ``"bezier"``, or a dict ``{"kind": ..., options}``.
         distance: ``"weighted"`` (the natural metric) | ``"forward"``, or a dict.
         guide: optional waypoints (N, nq) a simulated user follows (may collide).
@@ -118,6 +134,7 @@ class Problem:
         extend_step: float = 0.2,
         rotation_weight: float | None = None,
         security_margin: float | None = None,
+        validation: str = "continuous",
         steering: str | dict[str, Any] = "straight",
         distance: str | dict[str, Any] = "weighted",
         guide: np.ndarray | None = None,
@@ -144,14 +161,26 @@ class Problem:
         self.space = ConfigurationSpace(
             robot.model, full_lower, full_upper, self.rotation_weight, lever_arms=arms
         )
+        if validation not in VALIDATIONS:
+            raise ProblemError(
+                f"{name}: unknown validation {validation!r}; known: {', '.join(VALIDATIONS)}"
+            )
+        #: whether the margin is the user's (else the validation's default)
+        self.margin_given = security_margin is not None
         if security_margin is None:
-            security_margin = certified_margin(self.resolution, self.space.point_speed)
+            security_margin = (
+                certified_margin(self.resolution, self.space.point_speed)
+                if validation == "discretized"
+                else 0.0
+            )
         if not (np.isfinite(security_margin) and security_margin >= 0):
             raise ProblemError(f"{name}: security_margin must be >= 0, got {security_margin}")
         self.security_margin = float(security_margin)
         self.geometry_model = build_collision_model(robot, scene)
         self.checker = CollisionChecker(self.space, self.geometry_model, self.security_margin)
-        self.path_validation = DiscretizedPathValidation(self.checker, self.resolution)
+        self.path_validation: PathValidation = VALIDATIONS[validation](
+            self.checker, self.resolution
+        )
         self.steering: SteeringMethod = make_steering(self.space, _spec(steering, name))
         self.distance: Distance = make_distance(self.space, _spec(distance, name))
         start = self.check_query(start, "start")
@@ -204,23 +233,45 @@ class Problem:
         return full_lower, full_upper
 
     def check_query(self, q, what: str) -> np.ndarray:
-        """Validate a query configuration: raises naming the value or the colliding pair."""
+        """Validate a query configuration: raises naming the value, the colliding pair, or —
+        for a configuration free of the obstacles but closer to them than the security
+        margin — the clearance and which option, with which value, would accept it."""
         q = self.space.check(q, f"{self.name}: {what}")
-        if self.checker.in_collision(q):
-            pairs = self.checker.colliding_pairs(q)
-            clearance = self.checker.clearance(q)
-            if pairs:
-                detail = f"{pairs[0][0]} collides with {pairs[0][1]}"
-            else:
-                detail = (
-                    f"{clearance.robot_geometry} is {clearance.distance * 1000:.1f} mm from "
-                    f"{clearance.obstacle_geometry}, closer than the security margin "
-                    f"{self.security_margin * 1000:.1f} mm (lower `resolution` to reduce it)"
-                )
+        if not self.checker.in_collision(q):
+            return q
+        where = f"{self.name}: {what} configuration {q.tolist()}"
+        pairs = self.checker.colliding_pairs(q, margin=0.0)
+        if pairs:
             raise ConfigurationError(
-                f"{self.name}: {what} configuration {q.tolist()} is in collision: {detail}"
+                f"{where} is in collision: {pairs[0][0]} collides with {pairs[0][1]} (no margin "
+                "or resolution makes it valid: move it out of the obstacle)"
             )
-        return q
+        clearance = self.checker.clearance(q)
+        raise ConfigurationError(
+            f"{where} is collision free but closer to the obstacles than the security margin: "
+            f"{clearance.robot_geometry} is {_length(clearance.distance)} from "
+            f"{clearance.obstacle_geometry}, the margin is {_length(self.security_margin)}; "
+            f"{self._margin_hint(clearance.distance)}"
+        )
+
+    def _margin_hint(self, clearance: float) -> str:
+        """What to change so that a configuration with ``clearance`` loads."""
+        margin = _floor_significant(0.9 * clearance)
+        continuous = 'validation = "continuous" (the default) certifies edges without a margin'
+        if self.margin_given:
+            hint = f"set security_margin below {_length(clearance)} (e.g. {margin:g})"
+            return (
+                hint
+                if self.path_validation.kind == "continuous"
+                else f"{hint}, or 0 with {continuous}"
+            )
+        resolution = _floor_significant(2.0 * clearance / self.space.point_speed)
+        return (
+            "the margin is the discretized validation's certified margin ½·resolution·κ "
+            f"(κ = {self.space.point_speed:.3g}): use {continuous}, or set resolution <= "
+            f"{resolution:g} (a smaller certified margin), or security_margin = 0 (edges not "
+            "certified between samples)"
+        )
 
     def _check_waypoints(self, waypoints, what: str) -> np.ndarray:
         waypoints = np.atleast_2d(np.asarray(waypoints, dtype=float))
@@ -236,6 +287,19 @@ class Problem:
             f"Problem({self.name!r}, {self.robot.root_joint} robot {self.robot.urdf.name}, "
             f"{len(self.scene.collision_objects)} obstacles)"
         )
+
+
+def _length(x: float) -> str:
+    """A length in metres, readable: millimetres below 10 cm."""
+    return f"{x * 1000:.3g} mm" if abs(x) < 0.1 else f"{x:.4g} m"
+
+
+def _floor_significant(x: float, digits: int = 2) -> float:
+    """``x`` rounded *down* to ``digits`` significant digits (a suggested value that works)."""
+    if not x > 0:
+        return 0.0
+    scale = 10.0 ** (np.floor(np.log10(x)) - digits + 1)
+    return float(np.floor(x / scale * (1 + 1e-12)) * scale)
 
 
 # -- problem files --------------------------------------------------------------------------
@@ -346,7 +410,7 @@ def load_problem(
     Args:
         parameters: overrides of the scene generator's parameters (e.g. ``hole_size``).
         options: overrides of :class:`Problem` keyword arguments (``resolution``,
-            ``extend_step``, ``rotation_weight``, ``security_margin``).
+            ``extend_step``, ``rotation_weight``, ``security_margin``, ``validation``).
     """
     source = find_problem_file(name_or_path)
     try:
@@ -398,6 +462,7 @@ def load_problem(
         "extend_step": planner.get("extend_step", 0.2),
         "rotation_weight": robot_table.get("rotation_weight"),
         "security_margin": planner.get("security_margin"),
+        "validation": planner.get("validation", "continuous"),
     }
     for part, default in (("steering", "straight"), ("distance", "weighted")):
         kind = planner.get(part, default)

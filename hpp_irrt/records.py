@@ -524,6 +524,7 @@ class SessionRecord(Record):
             extend_step=fingerprint["extend_step"],
             rotation_weight=fingerprint.get("rotation_weight"),
             security_margin=fingerprint.get("security_margin"),
+            validation=fingerprint.get("validation", "discretized"),
         )
 
     def check_problem(self, problem: Problem) -> None:

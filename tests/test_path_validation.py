@@ -4,7 +4,12 @@ import pytest
 from hpp_irrt.steering import StraightPaths
 from hpp_irrt.validation.collision import CollisionChecker
 from hpp_irrt.validation.discretized import DiscretizedPathValidation, certified_margin
-from tests.conftest import assert_path_collision_free
+from tests.conftest import assert_path_collision_free, hole_problem
+
+
+@pytest.fixture
+def hole_discretized(tmp_path):
+    return hole_problem(tmp_path, validation="discretized")
 
 
 def straight(problem, Q0, Q1):
@@ -68,15 +73,30 @@ def test_certified_margin_formula():
     assert certified_margin(0.02, 1.0) == pytest.approx(0.01)
 
 
-def test_point_speed_of_a_rigid_free_flyer_is_the_radius_formula(hole):
+def test_point_speed_of_a_rigid_free_flyer_is_the_radius_formula(hole_discretized):
     """κ = √(1 + r²/w²) for a rigid body: the robot's radius is its lever arm."""
+    hole = hole_discretized
     kappa = (1 + (hole.radius / hole.rotation_weight) ** 2) ** 0.5
     assert hole.space.point_speed == pytest.approx(kappa, rel=1e-9)
     assert hole.security_margin == pytest.approx(certified_margin(hole.resolution, kappa))
+    assert hole.path_validation.kind == "discretized" and hole.path_validation.certified
 
 
-def test_certified_edges_are_collision_free_between_samples(hole):
+def test_discretized_validation_without_a_margin_is_not_certified(tmp_path):
+    hole = hole_problem(tmp_path, validation="discretized", security_margin=0.0)
+    assert hole.security_margin == 0.0
+    assert not hole.path_validation.certified
+    assert hole.path_validation.describe() == {
+        "kind": "discretized",
+        "resolution": 0.01,
+        "security_margin": 0.0,
+        "certified": False,
+    }
+
+
+def test_certified_edges_are_collision_free_between_samples(hole_discretized):
     """Edges accepted with the certified margin never collide when re-checked 10x finer."""
+    hole = hole_discretized
     rng = np.random.default_rng(6)
     Q0 = hole.space.sample(rng, 400)
     Q0 = Q0[hole.checker.valid(Q0)][:150]

@@ -164,9 +164,17 @@ def test_a_shipped_name_is_found_beside_a_folder_of_that_name(tmp_path, monkeypa
         load_problem("./easy")
 
 
-@pytest.mark.parametrize(("hole_size", "said"), [(0.15, True), (0.21, True), (0.25, False)])
-def test_a_passage_narrower_than_the_robot_is_said(caplog, hole_size, said):
+@pytest.mark.parametrize(
+    ("hole_size", "validation", "said"),
+    [
+        (0.15, "continuous", True),
+        (0.21, "continuous", False),  # no margin: 1 cm of play is a passage
+        (0.21, "discretized", True),  # its certified margin of 7.1 mm on each side closes it
+        (0.25, "discretized", False),
+    ],
+)
+def test_a_passage_narrower_than_the_robot_is_said(caplog, hole_size, validation, said):
     caplog.set_level(logging.WARNING, logger="hpp_irrt.problem")
-    load_problem("hole", {"hole_size": hole_size})
+    load_problem("hole", {"hole_size": hole_size}, validation=validation)
     message = f"hole_size = {hole_size:g} m) is narrower than the robot (0.2 m at its narrowest"
     assert (message in caplog.text) is said

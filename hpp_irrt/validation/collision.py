@@ -6,9 +6,13 @@ configuration, a :class:`pinocchio.GeometryPool` (or a broad-phase pool) and
 for clearance. Nothing loops over collision pairs in Python.
 
 Security margin
-    Two geometries closer than ``security_margin`` (m) count as colliding. The edge
-    validator (:mod:`hpp_irrt.validation.discretized`) uses it to make discretised edge checks
-    *certified*: see :func:`hpp_irrt.validation.certified_margin`.
+    Two geometries closer than ``security_margin`` (m) count as colliding: the user's margin,
+    honoured by every check. Batched checks can also be made at a larger margin
+    (``collisions(Q, margin=...)``): one pool of geometry data per margin, built on first use —
+    the ladder of margins of the continuous edge validation
+    (:mod:`hpp_irrt.validation.continuous`). The discretised validator
+    (:mod:`hpp_irrt.validation.discretized`) instead certifies its edges with the checker's
+    own margin: see :func:`hpp_irrt.validation.certified_margin`.
 
 History-free verdicts
     Pinocchio's ``GeometryData`` enables Coal's cached GJK guess: each query of a pair
@@ -93,20 +97,39 @@ class CollisionChecker:
         self.geometry_model = geometry_model
         self.security_margin = float(security_margin)
         self.n_threads = int(n_threads or os.cpu_count() or 1)
+        self.broadphase = bool(broadphase)
         self.data = self.model.createData()
         self.geometry_data = geometry_model.createData()
-        pool_type = (
-            pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager
-            if broadphase
-            else pin.GeometryPool
-        )
-        self.pool = pool_type(self.model, geometry_model, self.n_threads)
-        for gdata in [self.geometry_data, *self.pool.getGeometryDatas()]:
-            history_free(gdata, self.security_margin)
+        history_free(self.geometry_data, self.security_margin)
+        self.pool = self._make_pool(self.security_margin)
+        #: pools of geometry data by security margin (the checker's own, and those asked for)
+        self._pools = {self.security_margin: self.pool}
         self.stats = CollisionStats()
         #: threads used by batched calls (<= n_threads); an interactive session lowers it to
         #: leave a core to the device loop
         self.threads = self.n_threads
+
+    def _make_pool(self, margin: float):
+        pool_type = (
+            pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager
+            if self.broadphase
+            else pin.GeometryPool
+        )
+        pool = pool_type(self.model, self.geometry_model, self.n_threads)
+        for gdata in pool.getGeometryDatas():
+            history_free(gdata, margin)
+        return pool
+
+    def pool_for(self, margin: float | None = None):
+        """The pool whose requests use security ``margin`` (m; ``None``: the checker's own),
+        built on first use, history-free like every other."""
+        margin = self.security_margin if margin is None else float(margin)
+        pool = self._pools.get(margin)
+        if pool is None:
+            if not (np.isfinite(margin) and margin >= 0):
+                raise ValueError(f"security margin must be finite and >= 0, got {margin}")
+            pool = self._pools[margin] = self._make_pool(margin)
+        return pool
 
     # -- single configurations -------------------------------------------------------------
     def in_collision(self, q: np.ndarray) -> bool:
@@ -123,15 +146,18 @@ class CollisionChecker:
         """Within bounds and collision free."""
         return bool(self.space.within_bounds(q)[0]) and not self.in_collision(q)
 
-    def colliding_pairs(self, q: np.ndarray) -> list[tuple[str, str]]:
-        """Names of every colliding pair at ``q`` (for error messages and viewers)."""
-        pin.computeCollisions(
-            self.model, self.data, self.geometry_model, self.geometry_data, q, False
-        )
+    def colliding_pairs(self, q: np.ndarray, margin: float | None = None) -> list[tuple[str, str]]:
+        """Names of every colliding pair at ``q`` (for error messages and viewers), with the
+        checker's security margin or ``margin``."""
+        gdata = self.geometry_data
+        if margin is not None and float(margin) != self.security_margin:
+            gdata = self.geometry_model.createData()
+            history_free(gdata, float(margin))
+        pin.computeCollisions(self.model, self.data, self.geometry_model, gdata, q, False)
         objects = self.geometry_model.geometryObjects
         pairs = []
         for k, pair in enumerate(self.geometry_model.collisionPairs):
-            if self.geometry_data.collisionResults[k].isCollision():
+            if gdata.collisionResults[k].isCollision():
                 pairs.append((objects[pair.first].name, objects[pair.second].name))
         return pairs
 
@@ -152,14 +178,16 @@ class CollisionChecker:
         )
 
     # -- many configurations in one call ---------------------------------------------------
-    def collisions(self, Q: np.ndarray) -> np.ndarray:
-        """Collision flag of each row of ``Q`` (shape (M,)), one batched call."""
+    def collisions(self, Q: np.ndarray, margin: float | None = None) -> np.ndarray:
+        """Collision flag of each row of ``Q`` (shape (M,)), one batched call; ``margin``:
+        the security margin of this call (m; default the checker's own)."""
         Q = np.atleast_2d(Q)
         if len(Q) == 0:
             return np.zeros(0, dtype=bool)
+        pool = self.pool if margin is None else self.pool_for(margin)
         start = time.perf_counter()
-        threads = min(self.threads, self.n_threads)
-        hits = pin.computeCollisionsInParallel(threads, self.pool, np.asfortranarray(Q.T), True)
+        threads = max(1, min(self.threads, self.n_threads, len(Q)))
+        hits = pin.computeCollisionsInParallel(threads, pool, np.asfortranarray(Q.T), True)
         self.stats.seconds += time.perf_counter() - start
         self.stats.checks += len(Q)
         self.stats.batch_calls += 1

@@ -22,13 +22,13 @@ Certified edges
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
-
 import numpy as np
 
 from ..steering.local_path import LocalPaths
+from .base import EdgeResults, PathValidation
 from .collision import CollisionChecker
+
+__all__ = ["DiscretizedPathValidation", "EdgeResults", "certified_margin"]
 
 
 def certified_margin(resolution: float, point_speed: float) -> float:
@@ -37,26 +37,7 @@ def certified_margin(resolution: float, point_speed: float) -> float:
     return 0.5 * resolution * point_speed
 
 
-@dataclass
-class EdgeResults:
-    """Validation of K local paths: the longest valid prefix of each.
-
-    Attributes:
-        t: (K,) parameter where the valid prefix ends; ``t == length`` for a valid path.
-        q: (K, nq) configuration there.
-        length: (K,) length of each whole local path.
-    """
-
-    t: np.ndarray
-    q: np.ndarray
-    length: np.ndarray
-
-    @property
-    def valid(self) -> np.ndarray:
-        return self.t >= self.length
-
-
-class DiscretizedPathValidation:
+class DiscretizedPathValidation(PathValidation):
     """Validate local paths by samples every ``resolution`` (see the module docstring).
 
     Args:
@@ -76,13 +57,9 @@ class DiscretizedPathValidation:
         chunk: int = 32,
         first_chunk: int = 1,
     ) -> None:
-        if not resolution > 0:
-            raise ValueError(f"resolution must be > 0, got {resolution}")
+        super().__init__(checker, resolution)
         if not 1 <= first_chunk <= chunk:
             raise ValueError(f"need 1 <= first_chunk <= chunk, got {first_chunk}, {chunk}")
-        self.checker = checker
-        self.space = checker.space
-        self.resolution = float(resolution)
         self.chunk = int(chunk)
         self.first_chunk = int(first_chunk)
 
@@ -91,14 +68,6 @@ class DiscretizedPathValidation:
         """Whether accepted edges are collision free between their samples too."""
         needed = certified_margin(self.resolution, self.space.point_speed)
         return bool(self.checker.security_margin >= needed * (1 - 1e-12))
-
-    def describe(self) -> dict[str, Any]:
-        return {
-            "kind": self.kind,
-            "resolution": self.resolution,
-            "security_margin": self.checker.security_margin,
-            "certified": self.certified,
-        }
 
     def samples(self, paths: LocalPaths) -> np.ndarray:
         """Number of samples ``n`` of each local path (0 for a path of length 0)."""

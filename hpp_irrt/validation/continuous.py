@@ -1,0 +1,233 @@
+"""Continuous (certified) validation of local paths without a margin: batched boolean checks
+on a ladder of security margins.
+
+Certificate
+    A local path whose robot points move at most ``v`` per unit of parameter
+    (:meth:`~hpp_irrt.steering.LocalPaths.speed_bound`) and whose sample at ``s`` is collision
+    free with security margin ``M + m`` (``M`` the checker's own margin, 0 unless the user
+    asks for one) keeps every robot point at least ``M`` away from the obstacles on the whole
+    *cell* ``[s − m/v, s + m/v]``. The free space is not shrunk: node validity and the
+    accepted edges are margin-free (or ``M``-free); only the checks that certify intervals
+    use the larger margins.
+
+Cells and margins
+    Each path is cut into ``n = ceil(L·v / (resolution·κ))`` base cells (the samples of
+    :class:`~hpp_irrt.validation.DiscretizedPathValidation`, ``κ`` the space's point speed
+    of straight paths): a base cell is ``resolution`` long on a straight path and is certified
+    by its centre checked with the *base margin* ``m₀ = ½·resolution·κ``
+    (:func:`~hpp_irrt.validation.certified_margin`). A cell of level ``k`` spans ``2^k`` base
+    cells and is certified by its centre checked with margin ``M + 2^k·m₀``; levels run from
+    ``−levels_below`` (the *tolerance* ``m₀/2^levels_below``) to ``levels_above``. One
+    :class:`pinocchio.GeometryPool` per margin level (``CollisionChecker.pool_for``), built on
+    first use, so every check stays a batched ``computeCollisionsInParallel`` call.
+
+Search (every edge of the batch at once, one round after another)
+    1. *Probe*: the end of the first base cell, with margin ``M``. A path blocked at its very
+       start — most extensions of a planner's tree — stops there after one check.
+    2. *Gallop*: from the certified prefix ``[0, c]``, ``cells_per_round`` cells of the current
+       level; after a round of passes the level goes up (bigger cells), and once at the top
+       the number of cells per round doubles up to ``chunk``.
+    3. *Bisect* near contact: at the first failing cell ``c`` advances to its start, the
+       failing centre is probed with margin ``M``, and the level goes down (cells half as
+       long). A probe that collides bounds the prefix: when the certified prefix is within
+       one base cell of a known collision, the edge stops there — the prefix is then within
+       ``resolution`` of where a dense scan finds the first collision.
+    4. *Grazing*: a cell of the lowest level that fails stops the edge (conservative: a
+       passage narrower than the tolerance counts as blocked; never accept a colliding edge).
+
+    The result is the longest certified prefix: ``t = c``, collision free (clearance ≥ ``M``)
+    on all of ``[0, t]``, and shorter than the dense scan's first collision by at most one
+    ``resolution`` — or by more only where the clearance falls below the tolerance.
+
+Why boolean checks, not HPP's distance bounds
+    HPP's Progressive / Dichotomy step by per-pair distance lower bounds. Pinocchio's batched
+    call returns booleans only; an exact distance (``pin.computeDistances``) costs ~10× a
+    boolean check (silencer: 339 against 37 µs per configuration), and Coal's collision-time
+    lower bound is loose (median 1.8 % of the true distance). Booleans at a few margins give
+    cells of ``2^k`` base cells for one batched check each (``benchmarks/validation_cost.py``
+    measures the checks and time per edge against the discretised validation).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..steering.local_path import LocalPaths
+from .base import EdgeResults, PathValidation
+from .collision import CollisionChecker
+from .discretized import certified_margin
+
+
+@dataclass(frozen=True)
+class ContinuousOptions:
+    """Options of :class:`ContinuousPathValidation` (see the module docstring).
+
+    Attributes:
+        levels_above: top level: cells of up to ``2^levels_above`` base cells, checked with
+            margin ``2^levels_above·m₀`` (16 cells, ~11 cm at 1 cm resolution on a free flyer).
+        levels_below: bottom level: the tolerance is ``m₀ / 2^levels_below`` (a clearance
+            below it counts as a contact; 0.22 mm at 1 cm resolution on a free flyer).
+        start_level: level of the first cells after the probe.
+        cells_per_round: cells checked per edge in a round, after a failure and while
+            galloping up the levels.
+        chunk: most cells per edge per round (reached by doubling at the top level).
+        probe_first: check the end of the first base cell with margin ``M`` first (one check
+            for an edge blocked at its start).
+    """
+
+    levels_above: int = 4
+    levels_below: int = 5
+    start_level: int = 1
+    cells_per_round: int = 2
+    chunk: int = 16
+    probe_first: bool = True
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.levels_above <= 20 or not 0 <= self.levels_below <= 20:
+            raise ValueError(
+                f"levels_above and levels_below must be in [0, 20], got {self.levels_above}, "
+                f"{self.levels_below}"
+            )
+        if not -self.levels_below <= self.start_level <= self.levels_above:
+            raise ValueError(
+                f"start_level must be in [-levels_below, levels_above] = [{-self.levels_below}, "
+                f"{self.levels_above}], got {self.start_level}"
+            )
+        if not 1 <= self.cells_per_round <= self.chunk:
+            raise ValueError(
+                f"need 1 <= cells_per_round <= chunk, got {self.cells_per_round}, {self.chunk}"
+            )
+
+
+class ContinuousPathValidation(PathValidation):
+    """Certify local paths collision free without inflating the robot (module docstring).
+
+    Args:
+        checker: the validity checker; its security margin ``M`` (the user's, 0 by default)
+            is the clearance certified along accepted edges.
+        resolution: base cell length on straight paths, natural-metric metres; the longest
+            valid prefix is exact to within it.
+        options: the ladder and the search (:class:`ContinuousOptions`).
+    """
+
+    kind = "continuous"
+
+    @property
+    def certified(self) -> bool:
+        return True
+
+    def __init__(
+        self,
+        checker: CollisionChecker,
+        resolution: float,
+        options: ContinuousOptions | None = None,
+    ) -> None:
+        super().__init__(checker, resolution)
+        self.options = options or ContinuousOptions()
+        kappa = self.space.point_speed
+        if not np.isfinite(kappa):
+            raise ValueError(
+                "continuous validation needs a point-speed bound of the configuration space "
+                "(ConfigurationSpace(lever_arms=...)); use discretized validation otherwise"
+            )
+        #: margin certifying one base cell (m), and the clearance below which a contact counts
+        self.base_margin = certified_margin(self.resolution, kappa)
+        self.tolerance = self.base_margin / 2.0**self.options.levels_below
+
+    def margin(self, level: int) -> float:
+        """Security margin (m) of the checks certifying cells of ``level``."""
+        return self.checker.security_margin + self.base_margin * 2.0**level
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            **super().describe(),
+            "tolerance": self.tolerance,
+            "margins": [
+                self.margin(k)
+                for k in range(-self.options.levels_below, self.options.levels_above + 1)
+            ],
+        }
+
+    def samples(self, paths: LocalPaths) -> np.ndarray:
+        """Number of base cells ``n`` of each local path (0 for a path that does not move)."""
+        speed = paths.speed_bound()
+        bad = ~np.isfinite(speed) & (paths.length > 0)
+        if bad.any():
+            raise ValueError(
+                f"local path {int(np.flatnonzero(bad)[0])} ({paths.kind}) has no finite "
+                "point-speed bound: it cannot be certified"
+            )
+        step = self.resolution * self.space.point_speed
+        return np.ceil(paths.length * np.where(bad, 0.0, speed) / step - 1e-9).astype(np.int64)
+
+    def _check(self, Q: np.ndarray, level: np.ndarray | None) -> np.ndarray:
+        """Collision flags of ``Q``, row ``i`` at the margin of ``level[i]`` (``None``: the
+        checker's own margin): one batched call per level present."""
+        if level is None:
+            return self.checker.collisions(Q)
+        hits = np.zeros(len(Q), dtype=bool)
+        for k in np.unique(level):
+            rows = level == k
+            hits[rows] = self.checker.collisions(Q[rows], margin=self.margin(int(k)))
+        return hits
+
+    def validate(self, paths: LocalPaths) -> EdgeResults:
+        """Longest certified prefix of each local path (the start of each is assumed valid)."""
+        opt = self.options
+        bottom, top = -opt.levels_below, opt.levels_above
+        n = self.samples(paths)
+        K = len(paths)
+        width = np.where(n > 0, paths.length / np.maximum(n, 1), 0.0)  # t per base cell
+        c = np.zeros(K)  # certified prefix, in base cells
+        end = n.astype(float)  # stop when c reaches it: n, or one cell before a known hit
+        level = np.full(K, opt.start_level, dtype=np.int64)
+        cells = np.full(K, opt.cells_per_round, dtype=np.int64)
+        alive = np.flatnonzero(n > 0)
+        if opt.probe_first and alive.size:
+            u = np.minimum(1.0, end[alive])
+            hit = self._check(paths.eval(alive, u * width[alive]), None)
+            end[alive[hit]] = u[hit] - 1.0
+            alive = alive[~hit]
+        while alive.size:
+            size = 2.0 ** level[alive]
+            fit = np.ceil((end[alive] - c[alive]) / size - 1e-12).astype(np.int64)
+            counts = np.clip(np.minimum(cells[alive], fit), 1, None)
+            edge = np.repeat(alive, counts)
+            first = np.cumsum(counts) - counts
+            i = np.arange(edge.size) - np.repeat(first, counts)
+            a = c[edge] + i * np.repeat(size, counts)
+            b = np.minimum(a + np.repeat(size, counts), end[edge])
+            s = 0.5 * (a + b)
+            cell_level = np.clip(np.ceil(np.log2(b - a) - 1e-12), bottom, level[edge])
+            fails = self._check(paths.eval(edge, s * width[edge]), cell_level.astype(np.int64))
+            # first failing cell of each edge (counts[j] where none fails)
+            f = np.minimum.reduceat(np.where(fails, i, np.repeat(counts, counts)), first)
+            passed = f > 0
+            c[alive[passed]] = b[first[passed] + f[passed] - 1]
+            clean = f == counts
+            failed = ~clean
+            # passes: gallop (next level up, or more cells at the top)
+            up = alive[clean]
+            at_top = level[up] >= top
+            cells[up[at_top]] = np.minimum(2 * cells[up[at_top]], opt.chunk)
+            level[up[~at_top]] += 1
+            # failures: stop at the bottom level, else probe the failing centre and bisect
+            down = alive[failed]
+            where = first[failed] + f[failed]
+            grazing = cell_level[where] <= bottom
+            end[down[grazing]] = c[down[grazing]]
+            probe, where = down[~grazing], where[~grazing]
+            if probe.size:
+                hit = self._check(paths.eval(probe, s[where] * width[probe]), None)
+                end[probe[hit]] = np.minimum(end[probe[hit]], s[where][hit] - 1.0)
+                level[probe] = cell_level[where].astype(np.int64) - 1
+                cells[probe] = opt.cells_per_round
+            alive = alive[c[alive] < end[alive] - 1e-12]
+        valid = (n == 0) | (c >= n - 1e-12)
+        t = np.where(valid, paths.length, np.minimum(c, n) * width)
+        q = paths.eval(np.arange(K), t)
+        q[valid] = paths.Q1[valid]
+        return EdgeResults(t, q, paths.length.copy())
