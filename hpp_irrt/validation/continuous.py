@@ -79,11 +79,14 @@ class ContinuousOptions:
     """
 
     levels_above: int = 4
-    levels_below: int = 5
+    levels_below: int = 3
     start_level: int = 1
     cells_per_round: int = 2
     chunk: int = 16
+    patience: int = 1
+    node_clearance: float = 0.5
     probe_first: bool = True
+    probe_above: bool = True
 
     def __post_init__(self) -> None:
         if not 0 <= self.levels_above <= 20 or not 0 <= self.levels_below <= 20:
@@ -96,6 +99,8 @@ class ContinuousOptions:
                 f"start_level must be in [-levels_below, levels_above] = [{-self.levels_below}, "
                 f"{self.levels_above}], got {self.start_level}"
             )
+        if not 0 <= self.node_clearance <= 1:
+            raise ValueError(f"node_clearance must be in [0, 1], got {self.node_clearance}")
         if not 1 <= self.cells_per_round <= self.chunk:
             raise ValueError(
                 f"need 1 <= cells_per_round <= chunk, got {self.cells_per_round}, {self.chunk}"
@@ -163,15 +168,19 @@ class ContinuousPathValidation(PathValidation):
         step = self.resolution * self.space.point_speed
         return np.ceil(paths.length * np.where(bad, 0.0, speed) / step - 1e-9).astype(np.int64)
 
-    def _check(self, Q: np.ndarray, level: np.ndarray | None) -> np.ndarray:
-        """Collision flags of ``Q``, row ``i`` at the margin of ``level[i]`` (``None``: the
-        checker's own margin): one batched call per level present."""
-        if level is None:
-            return self.checker.collisions(Q)
+    def _check(self, Q: np.ndarray, level: np.ndarray | int) -> np.ndarray:
+        """Collision flags of ``Q``, row ``i`` at the margin of ``level[i]`` (or of ``level``
+        for all): one batched call per level present."""
+        if np.isscalar(level):
+            return self.checker.collisions(Q, margin=self.margin(int(level)))
+        low, high = level.min(), level.max()
+        if low == high:
+            return self.checker.collisions(Q, margin=self.margin(int(low)))
         hits = np.zeros(len(Q), dtype=bool)
-        for k in np.unique(level):
+        for k in range(low, high + 1):
             rows = level == k
-            hits[rows] = self.checker.collisions(Q[rows], margin=self.margin(int(k)))
+            if rows.any():
+                hits[rows] = self.checker.collisions(Q[rows], margin=self.margin(int(k)))
         return hits
 
     def validate(self, paths: LocalPaths) -> EdgeResults:
@@ -183,13 +192,20 @@ class ContinuousPathValidation(PathValidation):
         width = np.where(n > 0, paths.length / np.maximum(n, 1), 0.0)  # t per base cell
         c = np.zeros(K)  # certified prefix, in base cells
         end = n.astype(float)  # stop when c reaches it: n, or one cell before a known hit
+        back = 0.5 * opt.node_clearance  # back-off of a stopped edge's end, in base cells
+        centre = np.zeros(K)  # centre of the last cell certified
         level = np.full(K, opt.start_level, dtype=np.int64)
         cells = np.full(K, opt.cells_per_round, dtype=np.int64)
+        ceiling = np.full(K, top, dtype=np.int64)  # highest level tried next
+        calm = np.zeros(K, dtype=np.int64)  # clean rounds at the ceiling
         alive = np.flatnonzero(n > 0)
+        probe = np.full(K, np.nan)  # a failing centre to probe with the next round's cells
+        probed = np.full(K, np.nan)  # the last point probed (not probed twice)
         if opt.probe_first and alive.size:
             u = np.minimum(1.0, end[alive])
-            hit = self._check(paths.eval(alive, u * width[alive]), None)
+            hit = self._check(paths.eval(alive, u * width[alive]), bottom)
             end[alive[hit]] = u[hit] - 1.0
+            probed[alive] = u
             alive = alive[~hit]
         while alive.size:
             size = 2.0 ** level[alive]
@@ -202,31 +218,49 @@ class ContinuousPathValidation(PathValidation):
             b = np.minimum(a + np.repeat(size, counts), end[edge])
             s = 0.5 * (a + b)
             cell_level = np.clip(np.ceil(np.log2(b - a) - 1e-12), bottom, level[edge])
-            fails = self._check(paths.eval(edge, s * width[edge]), cell_level.astype(np.int64))
+            asked = alive[np.isfinite(probe[alive])]
+            fails = self._check(
+                paths.eval(np.r_[edge, asked], np.r_[s, probe[asked]] * width[np.r_[edge, asked]]),
+                np.r_[cell_level.astype(np.int64), np.full(asked.size, bottom)],
+            )
+            hit = fails[edge.size :]
+            end[asked[hit]] = np.minimum(end[asked[hit]], probe[asked[hit]] - 1.0 + back)
+            probed[asked], probe[asked] = probe[asked], np.nan
+            fails = fails[: edge.size]
             # first failing cell of each edge (counts[j] where none fails)
             f = np.minimum.reduceat(np.where(fails, i, np.repeat(counts, counts)), first)
             passed = f > 0
-            c[alive[passed]] = b[first[passed] + f[passed] - 1]
+            last = first[passed] + f[passed] - 1
+            c[alive[passed]], centre[alive[passed]] = b[last], s[last]
             clean = f == counts
-            failed = ~clean
-            # passes: gallop (next level up, or more cells at the top)
+            # passes: gallop (next level up; at a level that failed before, after `patience`
+            # clean rounds; at the top, more cells per round)
             up = alive[clean]
-            at_top = level[up] >= top
-            cells[up[at_top]] = np.minimum(2 * cells[up[at_top]], opt.chunk)
-            level[up[~at_top]] += 1
-            # failures: stop at the bottom level, else probe the failing centre and bisect
-            down = alive[failed]
-            where = first[failed] + f[failed]
+            rise = level[up] < ceiling[up]
+            level[up[rise]] += 1
+            wait = up[~rise]
+            cells[wait] = np.minimum(2 * cells[wait], opt.chunk)
+            calm[wait] += 1
+            lift = wait[(calm[wait] > opt.patience) & (ceiling[wait] < top)]
+            ceiling[lift] += 1
+            level[lift] += 1
+            calm[lift] = 0
+            # failures: stop at the bottom level, else bisect (and probe the failing centre
+            # with the next round's cells)
+            down = alive[~clean]
+            where = first[~clean] + f[~clean]
             grazing = cell_level[where] <= bottom
             end[down[grazing]] = c[down[grazing]]
-            probe, where = down[~grazing], where[~grazing]
-            if probe.size:
-                hit = self._check(paths.eval(probe, s[where] * width[probe]), None)
-                end[probe[hit]] = np.minimum(end[probe[hit]], s[where][hit] - 1.0)
-                level[probe] = cell_level[where].astype(np.int64) - 1
-                cells[probe] = opt.cells_per_round
+            down, where = down[~grazing], where[~grazing]
+            level[down] = ceiling[down] = cell_level[where].astype(np.int64) - 1
+            cells[down], calm[down] = opt.cells_per_round, 0
+            ask = (s[where] != probed[down]) & (opt.probe_above | (cell_level[where] <= 0))
+            probe[down[ask]] = s[where][ask]
             alive = alive[c[alive] < end[alive] - 1e-12]
         valid = (n == 0) | (c >= n - 1e-12)
+        # a stopped edge ends where its clearance is at least node_clearance·m₀ (or its last
+        # cell's margin): planners add nodes there, and extend from them along the obstacle
+        c = np.where(valid, c, np.maximum(c - back, centre))
         t = np.where(valid, paths.length, np.minimum(c, n) * width)
         q = paths.eval(np.arange(K), t)
         q[valid] = paths.Q1[valid]
