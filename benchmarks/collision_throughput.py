@@ -7,7 +7,10 @@ Python loop over pairs — on the same random configurations of the same problem
     ``GeometryPool`` for the whole batch (and the broad-phase pool variant);
 (b) one ``pin.computeCollisions`` call per configuration;
 (c) ``pin.updateGeometryPlacements`` then ``coal.collide`` on every pair, in Python.
-Ratios are against (c), the slowest, measured in the same run.
+Ratios are against (c), the slowest, measured in the same run. A second table gives the
+batched rate at the security margins of the continuous validation's ladder (the pool of each
+margin, ``CollisionChecker.collisions(Q, margin=...)``) against margin 0, on the same
+configurations.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from hpp_irrt import load_problem
-from hpp_irrt.validation.collision import CollisionChecker
+from hpp_irrt.validation import CollisionChecker, certified_margin
 
 log = logging.getLogger("collision_throughput")
 
@@ -100,6 +103,13 @@ def main() -> None:
         "(a), (b), (c) agree on every configuration; "
         f"the broad-phase pool differs on {broad_disagree}"
     )
+    base_margin = certified_margin(problem.resolution, problem.space.point_speed)
+    zero, _ = measure(pool.collisions, Q)
+    print(f"\n{'margin (m)':>12s} {'configs/s':>12s} {'x margin 0':>11s} {'in collision':>13s}")
+    for level in (-3, 0, 2, 4):
+        margin = base_margin * 2.0**level
+        rate, hits = measure(lambda Q, m=margin: pool.collisions(Q, margin=m), Q)
+        print(f"{margin:12.4f} {rate:12,.0f} {rate / zero:11.2f} {hits.mean():13.0%}")
 
 
 if __name__ == "__main__":

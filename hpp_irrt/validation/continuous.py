@@ -22,30 +22,52 @@ Cells and margins
     first use, so every check stays a batched ``computeCollisionsInParallel`` call.
 
 Search (every edge of the batch at once, one round after another)
-    1. *Probe*: the end of the first base cell, with margin ``M``. A path blocked at its very
-       start — most extensions of a planner's tree — stops there after one check.
+    1. *Probe*: the end of the first base cell, checked with margin ``M`` + tolerance. A path
+       blocked at its very start — most extensions of a planner's tree — stops there after
+       one check.
     2. *Gallop*: from the certified prefix ``[0, c]``, ``cells_per_round`` cells of the current
-       level; after a round of passes the level goes up (bigger cells), and once at the top
-       the number of cells per round doubles up to ``chunk``.
-    3. *Bisect* near contact: at the first failing cell ``c`` advances to its start, the
-       failing centre is probed with margin ``M``, and the level goes down (cells half as
-       long). A probe that collides bounds the prefix: when the certified prefix is within
-       one base cell of a known collision, the edge stops there — the prefix is then within
-       ``resolution`` of where a dense scan finds the first collision.
-    4. *Grazing*: a cell of the lowest level that fails stops the edge (conservative: a
-       passage narrower than the tolerance counts as blocked; never accept a colliding edge).
+       level; after a round of passes the level goes up (bigger cells) — just below a level
+       that failed, after one more round of twice as many cells — and at the top the number
+       of cells per round doubles up to ``chunk``.
+    3. *Bisect* near contact: ``c`` advances to the first failing cell, the level goes down
+       (cells half as long) and the failing centre is probed with the tolerance margin in the
+       next round. A probe that hits bounds the prefix: once the certified prefix is within
+       one base cell of it, the edge stops — within ``resolution`` of where a dense scan
+       meets the obstacle.
+    4. *Grazing*: a failing cell of the bottom level stops the edge (conservative: a clearance
+       below the tolerance counts as a contact; a colliding edge is never accepted).
+    5. *Node*: a stopped edge ends up to ``node_clearance/2`` base cell before its certified
+       end, where the certified clearance is at least ``node_clearance·m₀`` (or the margin of
+       its last cell): planners add nodes there and extend from them along the obstacle.
 
-    The result is the longest certified prefix: ``t = c``, collision free (clearance ≥ ``M``)
-    on all of ``[0, t]``, and shorter than the dense scan's first collision by at most one
-    ``resolution`` — or by more only where the clearance falls below the tolerance.
+    The result is collision free (clearance ≥ ``M``) on all of ``[0, t]``, and ``t`` is at
+    most one base cell short of the first point closer than the tolerance to an obstacle.
+    Each edge's result depends on that edge only (not on the batch), so replays rebuild
+    the same trees.
+
+Cost
+    One check for an edge blocked at its start; a few for a free edge (its cells grow to
+    ``2^levels_above`` base cells); near contact, cells shrink with the clearance ``d``
+    (about ``m₀/d`` checks per base cell): the price of certifying a passage narrower than
+    the old margin. ``benchmarks/validation_cost.py`` measures it against the discretised
+    validation on a planner's edges.
+
+Tolerance
+    ``m₀/32`` (0.22 mm at 1 cm resolution on a rigid free flyer). Measured on the silencer
+    (RRT, 12 000 iterations, 12 seeds): 6 solved with ``m₀/32``, 3 with ``m₀/8``, against 5
+    for the uncertified discretised validation and 0 for the old certified margin: the tree
+    of a tight problem lives within a few millimetres of the obstacles.
 
 Why boolean checks, not HPP's distance bounds
-    HPP's Progressive / Dichotomy step by per-pair distance lower bounds. Pinocchio's batched
-    call returns booleans only; an exact distance (``pin.computeDistances``) costs ~10× a
-    boolean check (silencer: 339 against 37 µs per configuration), and Coal's collision-time
-    lower bound is loose (median 1.8 % of the true distance). Booleans at a few margins give
-    cells of ``2^k`` base cells for one batched check each (``benchmarks/validation_cost.py``
-    measures the checks and time per edge against the discretised validation).
+    HPP's Progressive / Dichotomy step by per-pair distance lower bounds divided by the
+    speed bound, and keep a validity interval per body pair. Pinocchio's batched call returns
+    booleans only: distances come one configuration per call (``pin.computeDistances``,
+    12–18× the cost of a batched boolean check on hole, silencer and apartment:
+    ``benchmarks/validation_cost.py``), Coal's collision-time lower bound is loose (median
+    1.8 % of the true distance on the silencer), and per-pair intervals would be kept in a
+    Python loop over pairs. A boolean check at margin ``m`` certifies as much as an exact
+    distance ``d`` when ``m`` is the ladder's level just below ``d`` — at least half of it —
+    for a tenth of the cost, and stays batched.
 """
 
 from __future__ import annotations
@@ -74,16 +96,19 @@ class ContinuousOptions:
         cells_per_round: cells checked per edge in a round, after a failure and while
             galloping up the levels.
         chunk: most cells per edge per round (reached by doubling at the top level).
-        probe_first: check the end of the first base cell with margin ``M`` first (one check
-            for an edge blocked at its start).
+        node_clearance: certified clearance (× ``m₀``) sought at the end of a stopped edge,
+            by backing off at most ``node_clearance/2`` base cell (0: no back-off).
+        probe_first: check the end of the first base cell with the tolerance margin first
+            (one check for an edge blocked at its start).
+        probe_above: probe the centre of failing cells longer than a base cell too (else
+            only of the shorter ones).
     """
 
     levels_above: int = 4
-    levels_below: int = 3
+    levels_below: int = 5
     start_level: int = 1
     cells_per_round: int = 2
     chunk: int = 16
-    patience: int = 1
     node_clearance: float = 0.5
     probe_first: bool = True
     probe_above: bool = True
@@ -196,8 +221,7 @@ class ContinuousPathValidation(PathValidation):
         centre = np.zeros(K)  # centre of the last cell certified
         level = np.full(K, opt.start_level, dtype=np.int64)
         cells = np.full(K, opt.cells_per_round, dtype=np.int64)
-        ceiling = np.full(K, top, dtype=np.int64)  # highest level tried next
-        calm = np.zeros(K, dtype=np.int64)  # clean rounds at the ceiling
+        ceiling = np.full(K, top, dtype=np.int64)  # no higher level in the next round
         alive = np.flatnonzero(n > 0)
         probe = np.full(K, np.nan)  # a failing centre to probe with the next round's cells
         probed = np.full(K, np.nan)  # the last point probed (not probed twice)
@@ -233,18 +257,14 @@ class ContinuousPathValidation(PathValidation):
             last = first[passed] + f[passed] - 1
             c[alive[passed]], centre[alive[passed]] = b[last], s[last]
             clean = f == counts
-            # passes: gallop (next level up; at a level that failed before, after `patience`
-            # clean rounds; at the top, more cells per round)
+            # passes: gallop — the next level up; just below a level that failed, one more
+            # round of twice as many cells first (and at the top, more cells per round)
             up = alive[clean]
             rise = level[up] < ceiling[up]
             level[up[rise]] += 1
             wait = up[~rise]
             cells[wait] = np.minimum(2 * cells[wait], opt.chunk)
-            calm[wait] += 1
-            lift = wait[(calm[wait] > opt.patience) & (ceiling[wait] < top)]
-            ceiling[lift] += 1
-            level[lift] += 1
-            calm[lift] = 0
+            ceiling[wait] = np.minimum(ceiling[wait] + 1, top)
             # failures: stop at the bottom level, else bisect (and probe the failing centre
             # with the next round's cells)
             down = alive[~clean]
@@ -253,7 +273,7 @@ class ContinuousPathValidation(PathValidation):
             end[down[grazing]] = c[down[grazing]]
             down, where = down[~grazing], where[~grazing]
             level[down] = ceiling[down] = cell_level[where].astype(np.int64) - 1
-            cells[down], calm[down] = opt.cells_per_round, 0
+            cells[down] = opt.cells_per_round
             ask = (s[where] != probed[down]) & (opt.probe_above | (cell_level[where] <= 0))
             probe[down[ask]] = s[where][ask]
             alive = alive[c[alive] < end[alive] - 1e-12]

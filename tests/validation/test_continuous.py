@@ -21,18 +21,18 @@ FINER = 100  # the dense re-check: 100 samples per resolution step of robot moti
 
 
 def random_edges(problem, checker, rng, n, length):
-    """About ``n`` edges of at most ``length``: half from random free configurations, half
-    from configurations against the obstacles (ends of edges that stopped there, like the
-    nodes a planner adds), toward random samples."""
+    """``n`` edges of at most ``length`` toward random samples, from random free
+    configurations and, about as many, from configurations against the obstacles (ends of
+    edges that stopped there, like the nodes a planner adds)."""
     space = problem.space
-    free = space.sample(rng, 8 * n)
+    free = space.sample(rng, 10 * n)
     free = free[~checker.collisions(free)]
-    paths, joined = problem.steering.steer(free[n // 2 : 3 * n], space.sample(rng, 5 * n // 2))
+    paths, joined = problem.steering.steer(free[n : 4 * n], space.sample(rng, len(free[n : 4 * n])))
     stopped = problem.path_validation.validate(paths.take(np.flatnonzero(joined)))
-    contact = stopped.q[~stopped.valid & (stopped.t > 0)][: n - n // 2]
-    Q0 = np.concatenate([free[: n // 2], contact])
+    contact = stopped.q[~stopped.valid & (stopped.t > 0)]
+    Q0 = rng.permutation(np.concatenate([free[:n], contact[:n]]))
     paths, joined, _ = problem.steering.toward(Q0, space.sample(rng, len(Q0)))
-    paths = paths.take(np.flatnonzero(joined))
+    paths = paths.take(np.flatnonzero(joined)[:n])
     return paths.extract(np.zeros(len(paths)), np.minimum(paths.length, length))
 
 
@@ -55,9 +55,9 @@ def dense_first_hits(checker, resolution, paths, upto, margin):
 
 CASES = {
     "hole": ("hole", {}, 800),
-    "silencer": ("silencer", {}, 400),
-    "apartment": ("apartment", {}, 400),
-    "apartment-bezier": ("apartment", {"steering": "bezier", "distance": "forward"}, 400),
+    "silencer": ("silencer", {}, 300),
+    "apartment": ("apartment", {}, 450),
+    "apartment-bezier": ("apartment", {"steering": "bezier", "distance": "forward"}, 450),
 }
 
 
@@ -71,7 +71,7 @@ def test_never_accepts_a_colliding_edge_and_stops_within_a_step_of_contact(case)
     exact = CollisionChecker(problem.space, problem.geometry_model, 0.0)
     length = 2 * problem.extend_step if name == "hole" else min(problem.extend_step, 0.2)
     paths = random_edges(problem, exact, np.random.default_rng(11), n, length)
-    assert len(paths) >= 0.95 * n
+    assert len(paths) == n
     result = validation.validate(paths)
     np.testing.assert_allclose(result.q[result.valid], paths.Q1[result.valid])
     # sound: the accepted prefix never collides (margin-free, 100x finer)
@@ -137,7 +137,8 @@ def test_a_free_edge_costs_fewer_checks_than_discretized(hole):
 
 def test_a_passage_narrower_than_the_old_margin_is_certified(tmp_path):
     """A 2 mm gap on each side of the cube (the hole 0.204 m): the old certified margin
-    (7.1 mm) closed it, continuous validation goes through (and 1 mm below is refused)."""
+    (7.1 mm) closed it, continuous validation goes through — 0.3 mm from an edge of the hole
+    too; 0.1 mm from it, closer than the tolerance (0.22 mm), counts as a contact."""
     problem = hole_problem(tmp_path, hole_size=0.204)
     q0, q1 = problem.q_start.copy(), problem.q_start.copy()
     q0[:3], q1[:3] = [-0.3, 0.0, 0.0], [0.3, 0.0, 0.0]
@@ -146,9 +147,11 @@ def test_a_passage_narrower_than_the_old_margin_is_certified(tmp_path):
         CollisionChecker(problem.space, problem.geometry_model, 0.5 * 0.01 * 2**0.5), 0.01
     )
     assert not old.validate(straight(problem, q0, q1)).valid[0]
-    q0[2] = q1[2] = 0.0025  # 0.5 mm from the top edge of the hole: closer than the tolerance
+    q0[2] = q1[2] = 0.0017
+    assert problem.path_validation.validate(straight(problem, q0, q1)).valid[0]
+    q0[2] = q1[2] = 0.0019  # 0.1 mm from the top edge of the hole: closer than the tolerance
     result = problem.path_validation.validate(straight(problem, q0, q1))
-    assert problem.path_validation.tolerance > 0.0005
+    assert problem.path_validation.tolerance > 0.0001
     assert not result.valid[0] and 0.1 < result.t[0] < 0.2  # stopped before the wall (x=-0.15)
 
 
@@ -170,8 +173,8 @@ def test_options_and_description(hole):
     assert described["kind"] == "continuous" and described["certified"] is True
     assert described["security_margin"] == 0.0
     base = 0.5 * 0.01 * hole.space.point_speed
-    assert described["tolerance"] == pytest.approx(base / 8)
-    assert described["margins"][0] == pytest.approx(base / 8)
+    assert described["tolerance"] == pytest.approx(base / 32)
+    assert described["margins"][0] == pytest.approx(base / 32)
     assert described["margins"][-1] == pytest.approx(base * 16)
     with pytest.raises(ValueError, match="start_level"):
         ContinuousOptions(start_level=9)
