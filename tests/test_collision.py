@@ -3,6 +3,7 @@ import warnings
 import coal
 import numpy as np
 import pinocchio as pin
+import pytest
 
 from hpp_irrt import load_problem
 from hpp_irrt.validation.collision import CollisionChecker
@@ -56,7 +57,7 @@ def test_verdicts_near_contact_do_not_depend_on_earlier_queries():
     on the previous query of the pair (and on the thread of a parallel batch), which broke
     exact session replay. Our checkers turn it off."""
     problem = load_problem("silencer")
-    margin = problem.security_margin
+    margin = 0.5 * problem.resolution * problem.space.point_speed  # the old certified margin
     exact = CollisionChecker(problem.space, problem.geometry_model, 0.0, n_threads=1)
     rng = np.random.default_rng(1)
     Q = problem.space.sample(rng, 1200)
@@ -88,3 +89,40 @@ def test_verdicts_near_contact_do_not_depend_on_earlier_queries():
             warnings.simplefilter("ignore", DeprecationWarning)
             request.enable_cached_gjk_guess = True
     assert changes(cached) > 0, "these configurations are not near enough to contact"
+
+
+def test_checks_at_another_margin_agree_with_a_checker_of_that_margin(hole):
+    """The continuous validation's ladder: one pool per margin, built once, history-free."""
+    checker = CollisionChecker(hole.space, hole.geometry_model, 0.0, n_threads=1)
+    Q = hole.space.sample(np.random.default_rng(2), 600)
+    hits = []
+    for margin in (0.0, 0.01, 0.05):
+        own = CollisionChecker(hole.space, hole.geometry_model, margin, n_threads=1)
+        hits.append(checker.collisions(Q, margin=margin))
+        np.testing.assert_array_equal(hits[-1], own.collisions(Q))
+    assert hits[0].sum() < hits[1].sum() < hits[2].sum()
+    assert checker.pool_for(0.01) is checker.pool_for(0.01)
+    assert checker.pool_for() is checker.pool and checker.pool_for(0.0) is checker.pool
+    assert checker.stats.checks == 3 * len(Q)
+    with pytest.raises(ValueError, match="security margin must be finite and >= 0, got -1"):
+        checker.collisions(Q, margin=-1.0)
+
+
+def test_broad_phase_pools_honour_the_margin():
+    problem = load_problem("silencer")
+    Q = problem.space.sample(np.random.default_rng(3), 400)
+    plain = CollisionChecker(problem.space, problem.geometry_model, 0.0)
+    broad = CollisionChecker(problem.space, problem.geometry_model, 0.0, broadphase=True)
+    for margin in (0.0, 0.02, 0.1):
+        np.testing.assert_array_equal(
+            plain.collisions(Q, margin=margin), broad.collisions(Q, margin=margin)
+        )
+
+
+def test_colliding_pairs_with_and_without_the_margin(hole):
+    q = np.array([-0.155, 0.5, 0.5, 0, 0, 0, 1])  # cube face 5 mm in front of the wall
+    checker = CollisionChecker(hole.space, hole.geometry_model, security_margin=0.01)
+    assert checker.in_collision(q)
+    assert len(checker.colliding_pairs(q)) == 1
+    assert checker.colliding_pairs(q, margin=0.0) == []
+    assert checker.colliding_pairs(q, margin=0.01) == checker.colliding_pairs(q)

@@ -25,15 +25,16 @@ Search (every edge of the batch at once, one round after another)
     1. *Probe*: the end of the first base cell, checked with margin ``M`` + tolerance. A path
        blocked at its very start — most extensions of a planner's tree — stops there after
        one check.
-    2. *Gallop*: from the certified prefix ``[0, c]``, ``cells_per_round`` cells of the current
-       level; after a round of passes the level goes up (bigger cells) — just below a level
-       that failed, after one more round of twice as many cells — and at the top the number
-       of cells per round doubles up to ``chunk``.
-    3. *Bisect* near contact: ``c`` advances to the first failing cell, the level goes down
-       (cells half as long) and the failing centre is probed with the tolerance margin in the
-       next round. A probe that hits bounds the prefix: once the certified prefix is within
-       one base cell of it, the edge stops — within ``resolution`` of where a dense scan
-       meets the obstacle.
+    2. *Gallop*: from the certified prefix ``[0, c]``, a round checks consecutive cells of the
+       edge's level and, last, a *scout* cell one level up. All pass: the level goes up;
+       only the scout fails: the level stays; either way twice as many cells next round (up
+       to ``chunk``) — a free edge is crossed in a few rounds, a long stretch along an
+       obstacle at its level with many cells per round.
+    3. *Bisect*: at the first failing cell (not the scout) ``c`` advances to its start, the
+       level goes down by one (cells half as long), half as many cells, and the failing
+       centre is probed with the tolerance margin in the next round. A probe that hits
+       bounds the prefix: once the certified prefix is within one base cell of it, the edge
+       stops — within ``resolution`` of where a dense scan meets the obstacle.
     4. *Grazing*: a failing cell of the bottom level stops the edge (conservative: a clearance
        below the tolerance counts as a contact; a colliding edge is never accepted).
     5. *Node*: a stopped edge ends up to ``node_clearance/2`` base cell before its certified
@@ -93,9 +94,9 @@ class ContinuousOptions:
         levels_below: bottom level: the tolerance is ``m₀ / 2^levels_below`` (a clearance
             below it counts as a contact; 0.22 mm at 1 cm resolution on a free flyer).
         start_level: level of the first cells after the probe.
-        cells_per_round: cells checked per edge in a round, after a failure and while
-            galloping up the levels.
-        chunk: most cells per edge per round (reached by doubling at the top level).
+        cells_per_round: cells of an edge's first round (the scout included), and fewest
+            after failures (>= 2).
+        chunk: most cells per edge per round.
         node_clearance: certified clearance (× ``m₀``) sought at the end of a stopped edge,
             by backing off at most ``node_clearance/2`` base cell (0: no back-off).
         probe_first: check the end of the first base cell with the tolerance margin first
@@ -107,7 +108,7 @@ class ContinuousOptions:
     levels_above: int = 4
     levels_below: int = 5
     start_level: int = 1
-    cells_per_round: int = 2
+    cells_per_round: int = 3
     chunk: int = 16
     node_clearance: float = 0.5
     probe_first: bool = True
@@ -126,9 +127,9 @@ class ContinuousOptions:
             )
         if not 0 <= self.node_clearance <= 1:
             raise ValueError(f"node_clearance must be in [0, 1], got {self.node_clearance}")
-        if not 1 <= self.cells_per_round <= self.chunk:
+        if not 2 <= self.cells_per_round <= self.chunk:
             raise ValueError(
-                f"need 1 <= cells_per_round <= chunk, got {self.cells_per_round}, {self.chunk}"
+                f"need 2 <= cells_per_round <= chunk, got {self.cells_per_round}, {self.chunk}"
             )
 
 
@@ -221,7 +222,6 @@ class ContinuousPathValidation(PathValidation):
         centre = np.zeros(K)  # centre of the last cell certified
         level = np.full(K, opt.start_level, dtype=np.int64)
         cells = np.full(K, opt.cells_per_round, dtype=np.int64)
-        ceiling = np.full(K, top, dtype=np.int64)  # no higher level in the next round
         alive = np.flatnonzero(n > 0)
         probe = np.full(K, np.nan)  # a failing centre to probe with the next round's cells
         probed = np.full(K, np.nan)  # the last point probed (not probed twice)
@@ -232,20 +232,31 @@ class ContinuousPathValidation(PathValidation):
             probed[alive] = u
             alive = alive[~hit]
         while alive.size:
-            size = 2.0 ** level[alive]
-            fit = np.ceil((end[alive] - c[alive]) / size - 1e-12).astype(np.int64)
-            counts = np.clip(np.minimum(cells[alive], fit), 1, None)
+            # this round's cells, consecutive from c: cells[e] − 1 at the edge's level and a
+            # scout one level up (ahead of the others); those starting beyond the end dropped
+            counts = cells[alive]
             edge = np.repeat(alive, counts)
             first = np.cumsum(counts) - counts
             i = np.arange(edge.size) - np.repeat(first, counts)
-            a = c[edge] + i * np.repeat(size, counts)
-            b = np.minimum(a + np.repeat(size, counts), end[edge])
+            scout = (i == np.repeat(counts - 1, counts)) & (level[edge] < top)
+            cell_top = level[edge] + scout
+            size = 2.0**cell_top
+            offset = np.cumsum(size) - size
+            a = c[edge] + offset - np.repeat(offset[first], counts)
+            keep = (a < end[edge] - 1e-12) | (i == 0)
+            if not keep.all():
+                edge, i, cell_top, a = edge[keep], i[keep], cell_top[keep], a[keep]
+                size, scout = size[keep], scout[keep]
+                counts = np.bincount(np.searchsorted(alive, edge), minlength=alive.size)
+                first = np.cumsum(counts) - counts
+            b = np.minimum(a + size, end[edge])
             s = 0.5 * (a + b)
-            cell_level = np.clip(np.ceil(np.log2(b - a) - 1e-12), bottom, level[edge])
+            cell_level = np.clip(np.ceil(np.log2(b - a) - 1e-12), bottom, cell_top)
             asked = alive[np.isfinite(probe[alive])]
+            rows = np.concatenate([edge, asked])
             fails = self._check(
-                paths.eval(np.r_[edge, asked], np.r_[s, probe[asked]] * width[np.r_[edge, asked]]),
-                np.r_[cell_level.astype(np.int64), np.full(asked.size, bottom)],
+                paths.eval(rows, np.concatenate([s, probe[asked]]) * width[rows]),
+                np.concatenate([cell_level.astype(np.int64), np.full(asked.size, bottom)]),
             )
             hit = fails[edge.size :]
             end[asked[hit]] = np.minimum(end[asked[hit]], probe[asked[hit]] - 1.0 + back)
@@ -256,24 +267,22 @@ class ContinuousPathValidation(PathValidation):
             passed = f > 0
             last = first[passed] + f[passed] - 1
             c[alive[passed]], centre[alive[passed]] = b[last], s[last]
+            # all passed: one level up; only the scout failed: same level; both with twice as
+            # many cells next round
+            where = first + np.minimum(f, counts - 1)
             clean = f == counts
-            # passes: gallop — the next level up; just below a level that failed, one more
-            # round of twice as many cells first (and at the top, more cells per round)
-            up = alive[clean]
-            rise = level[up] < ceiling[up]
-            level[up[rise]] += 1
-            wait = up[~rise]
-            cells[wait] = np.minimum(2 * cells[wait], opt.chunk)
-            ceiling[wait] = np.minimum(ceiling[wait] + 1, top)
-            # failures: stop at the bottom level, else bisect (and probe the failing centre
-            # with the next round's cells)
-            down = alive[~clean]
-            where = first[~clean] + f[~clean]
+            scouted = clean | ((f == counts - 1) & scout[where])
+            up = alive[scouted]
+            level[alive[clean]] = np.maximum(level[alive[clean]], cell_top[where[clean]])
+            cells[up] = np.minimum(2 * cells[up], opt.chunk)
+            # another cell failed: stop at the bottom level, else bisect (half the level, half
+            # the cells) and probe the failing centre with the next round's cells
+            down, where = alive[~scouted], where[~scouted]
             grazing = cell_level[where] <= bottom
             end[down[grazing]] = c[down[grazing]]
             down, where = down[~grazing], where[~grazing]
-            level[down] = ceiling[down] = cell_level[where].astype(np.int64) - 1
-            cells[down] = opt.cells_per_round
+            level[down] = cell_level[where].astype(np.int64) - 1
+            cells[down] = np.maximum(cells[down] // 2, opt.cells_per_round)
             ask = (s[where] != probed[down]) & (opt.probe_above | (cell_level[where] <= 0))
             probe[down[ask]] = s[where][ask]
             alive = alive[c[alive] < end[alive] - 1e-12]
