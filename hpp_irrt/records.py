@@ -299,6 +299,7 @@ class Record:
             extend_step=fingerprint["extend_step"],
             rotation_weight=fingerprint.get("rotation_weight"),
             security_margin=fingerprint.get("security_margin"),
+            validation=fingerprint.get("validation", "discretized"),
             **{part: fingerprint[part] for part in ("steering", "distance") if part in fingerprint},
         )
 
