@@ -1,7 +1,8 @@
 """Make the automotive rear silencer (muffler): ``meshes/silencer.stl`` and ``silencer.urdf``.
 
 Run it again after changing the dimensions below (``python make_silencer.py``); it needs
-numpy and trimesh only, and overwrites both files next to this script.
+numpy and trimesh only, and overwrites both files next to this script, and
+``silencer_x100.urdf``, the same silencer in centimetres (``scenes/tools/scale_urdf.py``).
 
 The silencer is ONE rigid link named ``silencer``. Its frame is at the centre of the
 canister, x along the canister's length, y across its width, z across its height:
@@ -25,12 +26,14 @@ geometry is the mesh, referenced by a path relative to the URDF (``meshes/silenc
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent.parent))
 
 # --- Dimensions (metres) -----------------------------------------------------------------
 CANISTER_LENGTH = 0.45  # along x
@@ -306,6 +309,10 @@ def main() -> None:
     (HERE / "meshes").mkdir(exist_ok=True)
     mesh.export(HERE / "meshes" / "silencer.stl")
     (HERE / "silencer.urdf").write_text(build_urdf(mesh))
+    # The same silencer in centimetres, for the problem silencer_x100.
+    from scenes.tools.scale_urdf import scale_file
+
+    scale_file(HERE / "silencer.urdf", HERE / "silencer_x100.urdf", 100.0)
 
 
 if __name__ == "__main__":

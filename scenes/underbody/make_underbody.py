@@ -1,7 +1,8 @@
 """Make ``underbody.urdf``: the rear underbody of a car around the rear silencer.
 
 Run it again after changing the parameters below (``python make_underbody.py``); it
-overwrites ``underbody.urdf`` next to this script. It needs only this repository
+overwrites ``underbody.urdf`` next to this script, and ``underbody_x100.urdf``, the same
+scene in centimetres (``scenes/tools/scale_urdf.py``). It needs only this repository
 (:class:`hpp_irrt.scene_generators.UrdfBuilder`).
 
 Frame: the car's, x forward, y to the left, z up, origin at the centre of the silencer's
@@ -227,7 +228,11 @@ def build() -> str:
 
 
 def main() -> None:
+    from scenes.tools.scale_urdf import scale_file
+
     (HERE / "underbody.urdf").write_text(build())
+    # The same scene in centimetres, for the problem silencer_x100.
+    scale_file(HERE / "underbody.urdf", HERE / "underbody_x100.urdf", 100.0)
 
 
 if __name__ == "__main__":
