@@ -41,6 +41,9 @@ LENGTH_UNITS = {
 #: largest rotation between two samples, radians
 MAX_ROTATION_STEP = math.radians(0.5)
 
+#: distances are first computed every STRIDE samples (see :func:`smallest_distance`)
+STRIDE = 16
+
 
 def dense_step(problem: Problem, max_motion: float) -> float:
     """Metric step along which no robot point moves more than ``max_motion`` and no
@@ -66,23 +69,44 @@ class PathCheck:
     certified: bool  # every sample farther than the default certified margin
 
 
+def smallest_distance(checker: CollisionChecker, Q: np.ndarray, max_motion: float) -> int:
+    """Index of the sample of ``Q`` nearest to the obstacles (Coal signed distances).
+
+    Between consecutive samples no robot point moves more than ``max_motion``, so distances
+    change by at most that much per sample: distances are computed every ``STRIDE`` samples,
+    then at every sample of the windows that may still hold a smaller one (exact minimum,
+    a fraction of the distance queries)."""
+    stride = STRIDE
+    coarse = np.arange(0, len(Q), stride)
+    distances = np.full(len(Q), np.inf)
+    distances[coarse] = [checker.clearance(Q[i]).distance for i in coarse]
+    bound = distances[coarse] - stride / 2.0 * max_motion  # lower bound in each window
+    for k in np.argsort(bound):
+        if bound[k] >= distances.min():
+            break
+        window = np.arange(
+            max(0, coarse[k] - stride // 2), min(len(Q), coarse[k] + stride // 2 + 1)
+        )
+        todo = window[np.isinf(distances[window])]
+        distances[todo] = [checker.clearance(Q[i]).distance for i in todo]
+    return int(np.argmin(distances)), float(distances.min())
+
+
 def check_path(problem: Problem, waypoints: np.ndarray, max_motion: float) -> PathCheck:
-    """Re-check ``waypoints`` densely with no security margin; distances at every sample."""
+    """Re-check ``waypoints`` densely with no security margin, and find their clearance."""
     Q = dense_samples(problem, waypoints, max_motion)
     checker = CollisionChecker(problem.space, problem.geometry_model, security_margin=0.0)
     hits = checker.collisions(Q) | ~problem.space.within_bounds(Q)
-    clearances = [checker.clearance(q) for q in Q]
-    distances = np.array([c.distance for c in clearances])
-    at = int(np.argmin(distances))
-    depth = float(max(0.0, -distances[hits].min())) if hits.any() else 0.0
+    at, distance = smallest_distance(checker, Q, max_motion)
+    nearest = checker.clearance(Q[at])
     return PathCheck(
         samples=len(Q),
         colliding=int(hits.sum()),
-        clearance=float(distances[at]),
-        depth=depth,
+        clearance=distance,
+        depth=max(0.0, -distance) if hits.any() else 0.0,
         at=at,
-        pair=(clearances[at].robot_geometry, clearances[at].obstacle_geometry),
-        certified=bool(not hits.any() and distances.min() > problem.security_margin),
+        pair=(nearest.robot_geometry, nearest.obstacle_geometry),
+        certified=bool(not hits.any() and distance > problem.security_margin),
     )
 
 

@@ -25,6 +25,10 @@ class Expected:
 
 
 EXPECTED = {
+    "slot": Expected(certified=True, guide_depth=0.9),
+    "crate": Expected(certified=True, guide_depth=5.0),
+    "doors": Expected(certified=True, guide_depth=12.1),
+    "puzzle_mesh": Expected(certified=True, guide_depth=0.0, guide_clearance=34.9),
     "hole_x100": Expected(certified=True, guide_depth=33.2),
     "silencer_x100": Expected(certified=True, guide_depth=13.2),
 }
