@@ -20,13 +20,15 @@ a late tick skips the deadlines it missed rather than bursting to catch up):
 
 1. ``device.read(t)``; a sample is **rejected** (counted, the loop goes on) when it holds
    NaN/inf, has the wrong size, lies farther than ``bounds_margin`` outside the bounds, or
-   jumps farther than ``max_jump`` (metric units) from the previous accepted sample. A
+   jumps farther than ``max_jump`` (metric units) from the previous accepted sample (both,
+   and ``idle_speed``, relative to the problem's interaction scale by default,
+   :mod:`hpp_irrt.scale`). A
    device that *stays* at its new place for ``reanchor_samples`` consecutive samples (a
    clutch, a re-centre, a reconnect) is **re-anchored** there: the sample is accepted and
    the horizon history restarts, so the jump is not taken for user motion; re-anchors are
    counted and reported. A lone outlier is still rejected;
 2. ``q_before`` is the accepted sample ``horizon`` seconds old (for ``Fu``); the user is
-   *moving* while the speed over the horizon exceeds ``idle_speed`` (m/s of the metric),
+   *moving* while the speed over the horizon exceeds ``idle_speed`` (metric units/s),
    and ``activity`` decays linearly from 1 to 0 over ``idle_timeout`` s after the last
    motion;
 3. no accepted sample for ``stale_timeout`` s: the device is *stale* (closed tab, unplugged)
@@ -54,23 +56,31 @@ import time
 import traceback
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from .child_process import Messages, exit_reason, start_child
 from .device_channel import CONNECTED, LOST, READY, STALLED, STARTED, STOP, TICKS, SharedState
-from .devices.base import Device
+from .devices.base import Device, check_scale
 from .devices.errors import DeviceDisconnected, DeviceError
 from .spaces.configuration_space import ConfigurationSpace
 
 log = logging.getLogger(__name__)
 
+#: Defaults of the thresholds that are lengths, relative to the problem's interaction scale:
+#: idle speed (scales/s), largest jump and bounds margin (scales).
+RELATIVE_DEFAULTS = {"idle_speed": 0.02, "max_jump": 0.5, "bounds_margin": 0.5}
+
 
 @dataclass(frozen=True)
 class DeviceLoopOptions:
     """Constants of the device loop.
+
+    ``idle_speed``, ``max_jump`` and ``bounds_margin`` are lengths: ``None`` (the default)
+    means :data:`RELATIVE_DEFAULTS` × the problem's interaction scale (:meth:`at_scale`, which
+    the session calls with ``problem.scale``); a value given is absolute (problem units).
 
     Attributes:
         rate: target loop rate (Hz); haptic devices want 1 kHz.
@@ -83,8 +93,8 @@ class DeviceLoopOptions:
             an outlier and rejected (until the device stays there: re-anchor).
         reanchor_samples: consecutive mutually consistent samples after a jump that make the
             loop re-anchor at the device's new place.
-        bounds_margin: how far (m) outside the bounds a sample may lie before rejection
-            (a user may overshoot a little; planners clip their samples anyway).
+        bounds_margin: how far (metric units) outside the bounds a sample may lie before
+            rejection (a user may overshoot a little; planners clip their samples anyway).
         process: run the loop in its own process (default: unless the device must stay in
             the main process, or cannot be sent to another one).
         lock_timeout: seconds an access to the shared block waits for its lock before giving
@@ -97,12 +107,12 @@ class DeviceLoopOptions:
 
     rate: float = 1000.0
     horizon: float = 0.5
-    idle_speed: float = 0.02
+    idle_speed: float | None = None
     idle_timeout: float = 1.0
     stale_timeout: float = 0.5
-    max_jump: float = 0.5
+    max_jump: float | None = None
     reanchor_samples: int = 5
-    bounds_margin: float = 0.5
+    bounds_margin: float | None = None
     process: bool | None = None
     lock_timeout: float = 0.05
     log_period: float = 0.1
@@ -121,9 +131,24 @@ class DeviceLoopOptions:
             "log_period",
             "watch_period",
             "start_timeout",
+            "idle_speed",
+            "bounds_margin",
         ):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"DeviceLoopOptions.{name} must be > 0, got {getattr(self, name)}")
+            value = getattr(self, name)
+            if value is None and name in RELATIVE_DEFAULTS:
+                continue
+            zero_ok = name in ("idle_speed", "bounds_margin")
+            number = isinstance(value, int | float) and bool(np.isfinite(value))
+            if not (number and (value >= 0 if zero_ok else value > 0)):
+                bound = ">= 0" if zero_ok else "> 0"
+                raise ValueError(f"DeviceLoopOptions.{name} must be {bound}, got {value!r}")
+
+    def at_scale(self, scale: float) -> DeviceLoopOptions:
+        """A copy whose unset lengths are :data:`RELATIVE_DEFAULTS` × ``scale`` (the problem's
+        interaction scale); values already set are kept."""
+        scale = check_scale(scale)
+        unset = {k: v * scale for k, v in RELATIVE_DEFAULTS.items() if getattr(self, k) is None}
+        return replace(self, **unset) if unset else self
 
 
 @dataclass
@@ -196,9 +221,11 @@ class DeviceLog:
 
 
 class _Filter:
-    """Sample validation, re-anchoring, the horizon history, activity and staleness."""
+    """Sample validation, re-anchoring, the horizon history, activity and staleness (with
+    ``options`` at a scale of 1 for the lengths left unset)."""
 
     def __init__(self, space: ConfigurationSpace, options: DeviceLoopOptions) -> None:
+        options = options.at_scale(1.0)
         self.space, self.options = space, options
         self.history: deque[tuple[float, np.ndarray]] = deque()
         self.pending: list[np.ndarray] = []  # consistent samples since a rejected jump
@@ -458,7 +485,8 @@ class DeviceLoop:
     """Runs :func:`run_device_loop` in a process (or a thread) until :meth:`stop`.
 
     ``shared_with_processes``: put the block in a file even for a loop in a thread, so that a
-    planner in another process can read it.
+    planner in another process can read it. ``scale``: the problem's interaction scale, which
+    the options' unset lengths are relative to.
 
     Attributes:
         process: whether the loop runs in its own process.
@@ -474,9 +502,10 @@ class DeviceLoop:
         space: ConfigurationSpace,
         options: DeviceLoopOptions | None = None,
         shared_with_processes: bool = False,
+        scale: float = 1.0,
     ) -> None:
         self.device, self.space = device, space
-        self.options = options or DeviceLoopOptions()
+        self.options = (options or DeviceLoopOptions()).at_scale(scale)
         self._payload: bytes | None = None
         if self.options.process is False or (self.options.process is None and device.in_process):
             self.process = False

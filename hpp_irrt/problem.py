@@ -36,6 +36,8 @@ Problem files (``scenes/problems/<name>.toml``; a user's own file is loaded the 
     # [planner.forward] rotation_weight = 1.5, backward = 3.0, lateral = 5.0
     [guide]                                # optional path for a simulated user
     waypoints = [{xyz = [-0.7, 0.5, 0.5]}, {xyz = [0.7, -0.5, -0.5]}]
+    # scale = 1.1                          # interaction scale (default √(2·radius·diagonal));
+    # speed = 0.2                          # simulated user overrides, absolute (scale.py)
 """
 
 from __future__ import annotations
@@ -53,6 +55,7 @@ import pinocchio as pin
 from .errors import ConfigurationError, HppIrrtError, ProblemError
 from .model import ROOT_JOINTS, RobotModel, Scene, build_collision_model, load_robot, load_scene
 from .resources import cache_dir, package_dirs, problems_dir
+from .scale import GuideOptions, problem_scale
 from .spaces.configuration_space import ConfigurationSpace
 from .spaces.distances import Distance, make_distance
 from .steering import SteeringMethod, make_steering
@@ -98,6 +101,8 @@ class Problem:
         steering: ``"straight"`` | ``"bezier"``, or a dict ``{"kind": ..., options}``.
         distance: ``"weighted"`` (the natural metric) | ``"forward"``, or a dict.
         guide: optional waypoints (N, nq) a simulated user follows (may collide).
+        guide_options: the interaction scale and simulated-user overrides (the ``[guide]``
+            table, :class:`~hpp_irrt.scale.GuideOptions`).
         reference: optional known collision-free waypoints (proof of solvability).
         source: the problem file, if any.
         parameters: the scene generator's parameters, if any.
@@ -121,6 +126,7 @@ class Problem:
         steering: str | dict[str, Any] = "straight",
         distance: str | dict[str, Any] = "weighted",
         guide: np.ndarray | None = None,
+        guide_options: GuideOptions | None = None,
         reference: np.ndarray | None = None,
         source: Path | None = None,
         parameters: dict[str, Any] | None = None,
@@ -137,6 +143,9 @@ class Problem:
         self.radius = robot.radius(horizontal=robot.root_joint != "freeflyer")
         self.rotation_weight = float(rotation_weight or max(self.radius, 1e-3))
         full_lower, full_upper = self._full_bounds(lower, upper)
+        self.guide_options = guide_options or GuideOptions()
+        #: the interaction scale (problem units) human-pace quantities are relative to
+        self.scale = self.guide_options.scale or problem_scale(self.radius, lower, upper)
         try:
             arms = lever_arms(robot.model, robot.collision_model)
         except HppIrrtError as exc:
@@ -406,9 +415,13 @@ def load_problem(
             raise ProblemError(f"{source}: [planner.{kind}] must be a table, got {table!r}")
         kwargs[part] = {"kind": kind, **table} if isinstance(kind, str) else kind
     kwargs.update(options)
-    extras = {}
+    extras: dict[str, Any] = {}
+    if "guide" in data:  # a guide, settings (scale, simulated user), or both
+        if not isinstance(data["guide"], dict):
+            raise ProblemError(f"{source}: [guide] must be a table, got {data['guide']!r}")
+        extras["guide_options"] = GuideOptions.from_table(data["guide"], f"{source}: [guide]")
     for key in ("guide", "reference"):
-        if key in data:
+        if key in data and (key == "reference" or "waypoints" in data[key] or len(data[key]) == 0):
             waypoints = _require(data[key], "waypoints", key, source)
             extras[key] = np.array(
                 [configuration(w, f"[{key}] waypoint {i}") for i, w in enumerate(waypoints)]

@@ -6,9 +6,16 @@ Gaussian centred on ``q_user ⊕ λ·Fr`` whose covariance is an ellipsoid stret
 
     v = λ·Fr + W⁻¹ (σ⊥·z + (σ∥ − σ⊥)(e·z)·e),   z ~ N(0, I),   q_rand = q_user ⊕ v
 
-where ``W`` is the metric's weight matrix (so σ are metres of the configuration metric),
-``e = W·Fr / ‖W·Fr‖`` the direction of ``Fr`` and ``σ∥ = √(σ⊥² + (κ·λ‖Fr‖)²) > σ⊥``.
-``σ⊥`` stands for the user's precision: small for an expert, larger for a novice.
+where ``W`` is the metric's weight matrix (so σ are problem units of the configuration
+metric), ``e = W·Fr / ‖W·Fr‖`` the direction of ``Fr`` and ``σ∥ = √(σ⊥² + (κ·λ‖Fr‖)²) > σ⊥``.
+
+σ⊥ follows the user's dexterity and the problem's size (SPEC §3)
+    ``σ⊥ = dexterity.sigma × scale`` (:meth:`SamplingOptions.for_user`): the user's spread in
+    units of the problem's interaction scale (:mod:`hpp_irrt.scale`) — 0.15 for a novice,
+    0.10 medium, 0.07 expert (:data:`~hpp_irrt.devices.DEXTERITIES`): the less precise the
+    user, the wider the planner looks around them. An interactive session sets it from its
+    device's dexterity; ``SamplingOptions()`` keeps the absolute 0.1 of a metre-sized problem
+    for planners built directly.
 
 A fraction of samples is uniform (as RRT's, with its goal bias) so that the planner stays
 probabilistically complete and can leave the parts of the user's path that collide: with
@@ -18,7 +25,8 @@ probability ``β`` while the user is active, and always when the user is idle (t
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -31,7 +39,8 @@ class SamplingOptions:
 
     Attributes:
         uniform_fraction: β, share of uniform samples while the user is active.
-        sigma: σ⊥ (metric units, m), spread of guided samples across ``Fr``.
+        sigma: σ⊥ (problem units of the metric), spread of guided samples across ``Fr``;
+            :meth:`for_user` derives it from the user's dexterity and the problem's scale.
         stretch: κ, stretch of the ellipsoid along ``Fr`` (σ∥ = √(σ⊥² + (κλ‖Fr‖)²)).
         gain: λ, the mean is ``q_user ⊕ λ·Fr``.
     """
@@ -46,10 +55,19 @@ class SamplingOptions:
             raise ValueError(
                 f"uniform_fraction (beta) must be in [0, 1], got {self.uniform_fraction}"
             )
-        if not self.sigma > 0:
+        if not (np.isfinite(self.sigma) and self.sigma > 0):
             raise ValueError(f"sigma must be > 0, got {self.sigma}")
         if self.stretch < 0 or self.gain < 0:
             raise ValueError(f"stretch and gain must be >= 0, got {self.stretch}, {self.gain}")
+
+    @classmethod
+    def for_user(cls, scale: float, spread: float, **options: Any) -> SamplingOptions:
+        """Options whose ``σ⊥ = spread × scale``: ``spread`` the user's (their dexterity's
+        ``sigma``, in scales), ``scale`` the problem's interaction scale; ``options`` set the
+        other fields."""
+        if not (np.isfinite(scale) and scale > 0):
+            raise ValueError(f"the problem's scale must be > 0, got {scale}")
+        return replace(cls(**options), sigma=spread * scale)
 
 
 def guided_samples(

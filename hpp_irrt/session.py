@@ -44,15 +44,15 @@ import pickle
 import threading
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
 from .device_channel import SharedUserSource
 from .device_loop import DeviceLog, DeviceLoop, DeviceLoopOptions
-from .devices import Device, DeviceError, check_device_for
+from .devices import Device, DeviceError, Dexterity, check_device_for, problem_dexterity
 from .errors import HppIrrtError
-from .forces import Forces
+from .forces import ForceOptions, Forces
 from .interaction import UserState
 from .optimizers import RandomShortcut
 from .planner_process import PlannerProcess, Progress, problem_recipe
@@ -60,10 +60,27 @@ from .planners import IRRT, IRRTOptions, Solution
 from .planners.termination import AnyOf, ExternalStop, TerminationCondition, TimeLimit
 from .planners.tree import Tree
 from .problem import Problem
+from .sampling import SamplingOptions
 from .session_record import SessionRecord, tree_digest
 from .steering.path import Path
 
 log = logging.getLogger(__name__)
+
+PlannerOptions = TypeVar("PlannerOptions")
+
+
+def interaction_options(
+    problem: Problem, dexterity: Dexterity, cls: type[PlannerOptions] = IRRTOptions
+) -> PlannerOptions:
+    """The options of an interactive planner (``cls``: :class:`IRRTOptions` or another with
+    ``sampling`` and ``forces``) for a user of ``dexterity`` on ``problem``: the sampling
+    spread ``σ⊥ = dexterity.sigma × problem.scale`` — wider for a less dexterous user — and
+    the label weights' ``ε_d`` relative to the scale (:mod:`hpp_irrt.scale`); the rest are
+    the defaults."""
+    return cls(
+        sampling=SamplingOptions.for_user(problem.scale, dexterity.sigma),
+        forces=ForceOptions.at_scale(problem.scale),
+    )
 
 
 class SessionError(HppIrrtError):
@@ -127,9 +144,11 @@ class InteractiveSession:
         problem: the planning problem.
         device: the interaction device (its ``nq`` must match the problem's; one made by
             :func:`~hpp_irrt.devices.make_device` for another problem is refused).
-        options: the planner's options (defaults of :class:`IRRTOptions`).
+        options: the planner's options, used as given (absolute σ⊥ and ε_d); default:
+            :func:`interaction_options` for the user's dexterity and the problem's scale.
         seed: the planner's seed.
-        loop_options: the device loop's options.
+        loop_options: the device loop's options (lengths left unset are relative to the
+            problem's scale, :meth:`DeviceLoopOptions.at_scale`).
         viewer: a :class:`~hpp_irrt.viewer.PlanningViewer` to update live (optional).
         viewer_period: seconds between live viewer updates (each sends the new edges, the
             user's pose and three arrows, which the browser must render: more often costs
@@ -138,6 +157,12 @@ class InteractiveSession:
             (:mod:`hpp_irrt.planner_process`) rather than a thread. Default: when the device
             lives in this process (a notebook's widget, whose input a planner thread would
             delay) and the problem can be rebuilt from its file.
+        dexterity: the user's dexterity (a preset name or a :class:`Dexterity`), which sets
+            the planner's sampling spread σ⊥ when ``options`` is not given; default: the
+            device's (a simulated user's, a virtual haptic arm's hand), else ``"medium"``.
+
+    Attributes:
+        dexterity: the dexterity the planner's options were derived for.
     """
 
     def __init__(
@@ -150,12 +175,16 @@ class InteractiveSession:
         viewer: Any = None,
         viewer_period: float = 0.25,
         planner_process: bool | None = None,
+        dexterity: str | Dexterity | None = None,
     ) -> None:
         check_device_for(device, problem)
         self.problem, self.device = problem, device
-        self.options = options or IRRTOptions()
+        if dexterity is None:
+            dexterity = device.dexterity or "medium"
+        self.dexterity = problem_dexterity(problem, dexterity)
+        self.options = options or interaction_options(problem, self.dexterity)
         self.seed = seed
-        self.loop_options = loop_options or DeviceLoopOptions()
+        self.loop_options = (loop_options or DeviceLoopOptions()).at_scale(problem.scale)
         self.viewer, self.viewer_period = viewer, viewer_period
         self.planner_process = planner_process
         self.planner: IRRT | None = None
@@ -533,6 +562,7 @@ def replay(record: SessionRecord, problem: Problem | None = None) -> tuple[Solut
 
 __all__ = [
     "InteractiveSession",
+    "interaction_options",
     "SessionError",
     "SessionResult",
     "SessionStatus",

@@ -14,7 +14,13 @@ kind              class                      what
 ================  =========================  ===========================================
 
 Rate devices (keyboard, gamepad, SpaceMouse) derive from :class:`RateDevice`: they
-integrate velocities with a :class:`RateIntegrator`. Importing this package needs none of the
+integrate velocities with a :class:`RateIntegrator`.
+
+Every default length of a device (a simulated user's speed, tremor and straying, a rate
+device's translation speeds, a haptic arm's workspace scale and saturation distance) is
+relative to the problem's interaction scale (:mod:`hpp_irrt.scale`); :func:`make_device`
+passes ``problem.scale`` as the device's ``problem_scale``, and values given in options are
+absolute (problem units). Importing this package needs none of the
 optional dependencies (anywidget, ipywidgets, pyspacemouse); they are imported when such a
 device is created.
 """
@@ -90,6 +96,7 @@ def problem_key(problem: Problem) -> str:
         "weights": rounded(space.tangent_weights),
         "query": [rounded(problem.q_start), rounded(problem.q_goal)],
         "guide": rounded(problem.guide),
+        "scale": rounded(getattr(problem, "scale", None)),
     }
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
 
@@ -112,6 +119,18 @@ def check_device_for(device: Device, problem: Problem) -> None:
         f"is on problem {here}{detail}: make the device for this problem "
         "(make_device(kind, problem))"
     )
+
+
+def problem_dexterity(problem: Problem, dexterity: str | Dexterity) -> Dexterity:
+    """A dexterity for ``problem``: a preset by name with the absolute values of the problem
+    file's ``[guide]`` table (:class:`~hpp_irrt.scale.GuideOptions`) applied; a
+    :class:`Dexterity` given as such is used as it is."""
+    if isinstance(dexterity, Dexterity):
+        return dexterity
+    preset = Dexterity.preset(dexterity)
+    settings = getattr(problem, "guide_options", None)
+    overrides = settings.overrides(dexterity) if settings is not None else {}
+    return preset.with_absolute(overrides, problem.scale) if overrides else preset
 
 
 def _guide(problem: Problem) -> np.ndarray:
@@ -140,7 +159,8 @@ def make_device(
         problem: gives the configuration space, the start (initial pose of rate devices) and
             the guide path (of simulated users; start → goal if it has none).
         dexterity, seed: of the simulated user (``simulated``, and the hand holding the
-            virtual arm of ``haptic``).
+            virtual arm of ``haptic``); a preset name takes the problem's ``[guide]``
+            overrides (:func:`problem_dexterity`).
         options: passed to the device's constructor. Besides those: ``guide=`` (simulated,
             haptic), ``q0=`` (rate devices, default the start), ``file=`` or ``t=``/``q=``
             (replay, required), ``trajectory=`` (haptic: the hand, ``t ↦ q``; default a
@@ -162,7 +182,11 @@ def _make_device(
     kind: str, problem: Problem, dexterity: str | Dexterity, seed: int, options: dict[str, Any]
 ) -> Device:
     space = problem.space
+    if kind in ("simulated", "keyboard", "gamepad", "spacemouse", "haptic"):
+        options.setdefault("problem_scale", problem.scale)
     try:
+        if kind in ("simulated", "haptic"):
+            dexterity = problem_dexterity(problem, dexterity)
         if kind == "simulated":
             guide = options.pop("guide", None)
             guide = _guide(problem) if guide is None else guide
@@ -184,12 +208,17 @@ def _make_device(
             return device
         if kind == "haptic":
             trajectory = options.pop("trajectory", None)
+            hand_dexterity = None
             if trajectory is None:
                 guide = options.pop("guide", None)
                 guide = _guide(problem) if guide is None else guide
-                hand = SimulatedUser(space, guide, dexterity, seed, compliance=0.0)
-                trajectory = hand.configuration_at
-            return VirtualHapticDevice(space, trajectory, **options)
+                hand = SimulatedUser(
+                    space, guide, dexterity, seed, 0.0, problem_scale=options["problem_scale"]
+                )
+                trajectory, hand_dexterity = hand.configuration_at, hand.dexterity
+            device = VirtualHapticDevice(space, trajectory, **options)
+            device.dexterity = hand_dexterity
+            return device
     except TypeError as exc:  # an option the device does not take
         raise DeviceError(f"{kind} device: {exc}") from exc
     raise DeviceError(f"unknown device kind {kind!r}; known kinds: {', '.join(DEVICE_KINDS)}")
@@ -224,6 +253,7 @@ __all__ = [
     "check_device_for",
     "deadzone",
     "make_device",
+    "problem_dexterity",
     "problem_key",
     "problem_label",
 ]

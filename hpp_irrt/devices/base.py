@@ -16,8 +16,26 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from .errors import DeviceError
+
+if TYPE_CHECKING:
+    from .simulated_user import Dexterity
+
+
+def check_scale(problem_scale: float) -> float:
+    """The problem's interaction scale a device's default lengths are relative to
+    (:mod:`hpp_irrt.scale`), checked: a finite number > 0."""
+    try:
+        value = float(problem_scale)
+    except (TypeError, ValueError):
+        value = float("nan")
+    if not (np.isfinite(value) and value > 0):
+        raise DeviceError(f"problem_scale must be > 0 (problem units), got {problem_scale!r}")
+    return value
 
 
 @dataclass
@@ -55,6 +73,9 @@ class Device(ABC):
         in_process: whether the device must be polled in the main process (a thread)
             rather than in the session's device process.
         has_force_output: whether ``send_force`` renders anything.
+        dexterity: the user's :class:`~hpp_irrt.devices.simulated_user.Dexterity` when it is
+            known (a simulated user, the hand of a virtual haptic arm); a session sets the
+            planner's sampling spread σ⊥ from it (``None``: the session's default).
         made_for: the problem the device was made for by
             :func:`~hpp_irrt.devices.make_device` (``{"label": ..., "key": ...}``), so that a
             session on another problem refuses it; ``None`` for a device built directly.
@@ -63,6 +84,7 @@ class Device(ABC):
     name: str = "device"
     in_process: bool = False
     has_force_output: bool = False
+    dexterity: Dexterity | None = None
 
     def __init__(self, nq: int) -> None:
         self.nq = int(nq)

@@ -24,7 +24,7 @@ import numpy as np
 from ..spaces.configuration_space import ConfigurationSpace
 from .errors import DeviceDisconnected, DeviceError, import_optional
 from .notebook_device import INSTALL_HINT
-from .rate_device import RateDevice, axis_index, check_speeds
+from .rate_device import RateDevice, axis_index, check_speeds, with_scaled_speeds
 from .rate_integrator import AXES, deadzone
 
 #: (axes values, buttons values, connected) of a controller.
@@ -41,7 +41,9 @@ class GamepadOptions:
             x → yaw, right stick y → z (browser y axes point down, hence the signs).
         buttons: ``(button index, generic axis, sign)`` of analog buttons: bumpers (4, 5) →
             roll, triggers (6, 7) → pitch.
-        speeds: velocity at full deflection (x, y, z: m/s; roll, pitch, yaw: rad/s).
+        speeds: velocity at full command per axis (x, y, z: problem units/s; roll, pitch,
+            yaw: rad/s); ``None``: :data:`~hpp_irrt.devices.rate_device.DEFAULT_SPEEDS`, x, y, z
+            relative to the problem's scale (``problem_scale`` of the device).
         deadzone: fraction of full deflection read as zero.
         stale_after: s without any change after which the velocity reads zero (``None``:
             never; 1 s by default because a stick held still sends nothing).
@@ -61,7 +63,7 @@ class GamepadOptions:
         (6, "pitch", -1.0),
         (7, "pitch", 1.0),
     )
-    speeds: tuple[float, ...] = (0.2, 0.2, 0.2, 1.0, 1.0, 1.0)
+    speeds: tuple[float, ...] | None = None
     deadzone: float = 0.1
     stale_after: float | None = 1.0
     world_rotations: bool = True
@@ -84,6 +86,7 @@ class GamepadDevice(RateDevice):
             ``buttons`` (sequences of objects with a ``value``) and ``connected``; created
             when ``None``.
         options: the mapping (:class:`GamepadOptions`).
+        problem_scale: the problem's interaction scale (default speeds are relative to it).
 
     ``read`` raises :class:`DeviceDisconnected` once a gamepad that was connected is gone.
     """
@@ -97,8 +100,9 @@ class GamepadDevice(RateDevice):
         q0: np.ndarray,
         controller: Any = None,
         options: GamepadOptions | None = None,
+        problem_scale: float = 1.0,
     ) -> None:
-        self.options = options if options is not None else GamepadOptions()
+        self.options = with_scaled_speeds(options or GamepadOptions(), problem_scale)
         super().__init__(
             space, q0, self.options.speeds, self.options.stale_after, self.options.world_rotations
         )

@@ -8,7 +8,9 @@ already saturated to ``max_force``). The base class does the rest.
 Pose → configuration
     The handle's placement in the world is ``M = offset · (R_dev, scale·p_dev)``: the device
     workspace is placed by ``offset`` (a ``pin.SE3``) and its translations are multiplied by
-    ``scale`` (m of the scene per m of the handle). The robot's root takes ``M``:
+    ``scale`` (problem units of the scene per metre of the handle; by default the problem's
+    interaction scale per metre, :mod:`hpp_irrt.scale`, so that the arm's workspace covers the
+    same share of any scene whatever its units). The robot's root takes ``M``:
     ``q = q_base ⊕ (p, φ)`` on the configuration space (``integrate``), ``q_base`` the rest
     configuration with an identity root, ``p`` the translation and ``φ = log₃(R)`` (free
     flyer) or the yaw ``atan2(R₁₀, R₀₀)`` (planar; translation-only roots keep ``p`` only,
@@ -16,15 +18,16 @@ Pose → configuration
     the root does not own come from ``q_rest``. Translations are clamped to the bounds.
 
 Pseudo-force → workspace force (SPEC §3)
-    With ``a`` the translation part of the planner's pseudo-force ``Fa`` (world frame, m)::
+    With ``a`` the translation part of the planner's pseudo-force ``Fa`` (world frame, problem
+    units)::
 
         f_world = F · a / max(‖a‖, ε),      f = clip(R_offsetᵀ f_world, ‖f‖ ≤ max_force)
 
-    ``F`` the amplitude (N), ``ε`` the saturation distance (m): farther than ε the user
-    feels a constant ``F`` towards where the planner points, closer a spring of stiffness
-    ``F/ε`` (N/m) that vanishes with ``Fa`` instead of chattering. The rotational part of
-    ``Fa`` is not rendered (most arms have no torque output; a 6-DOF SDK can override
-    :meth:`HapticDevice.send_force`).
+    ``F`` the amplitude (N), ``ε`` the saturation distance (problem units; by default 0.05
+    scale): farther than ε the user feels a constant ``F`` towards where the planner points,
+    closer a spring of stiffness ``F/ε`` that vanishes with ``Fa`` instead of chattering. The
+    rotational part of ``Fa`` is not rendered (most arms have no torque output; a 6-DOF SDK
+    can override :meth:`HapticDevice.send_force`).
 
 :class:`VirtualHapticDevice` simulates an arm whose handle is held by a scripted hand
 (``t ↦ configuration``), records the forces it is asked to render and, with a finite
@@ -36,18 +39,23 @@ from __future__ import annotations
 import logging
 from abc import abstractmethod
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
 
 from ..errors import ConfigurationError
 from ..spaces.configuration_space import ConfigurationSpace
-from .base import Device, DeviceSample
+from .base import Device, DeviceSample, check_scale
 from .errors import DeviceError
 from .rate_integrator import axis_matrix
 
 log = logging.getLogger(__name__)
+
+#: Defaults relative to the problem's interaction scale ``s``: scene per handle metre (s/m),
+#: saturation distance (s).
+DEFAULT_SCALE = 1.0
+DEFAULT_SATURATION = 0.05
 
 
 @dataclass(frozen=True)
@@ -55,31 +63,48 @@ class HapticOptions:
     """Mapping between a haptic arm's workspace and the configuration space.
 
     Attributes:
-        scale: scene metres per metre of handle motion (> 0).
+        scale: scene units (problem units) per metre of handle motion (> 0); ``None``:
+            :data:`DEFAULT_SCALE` × the problem's interaction scale.
         offset: placement of the device's workspace frame in the world.
         force_amplitude: ``F``, force rendered when ``Fa`` is farther than
             ``saturation_distance``, N.
-        saturation_distance: ``ε``, m; below it the force decreases linearly to zero.
+        saturation_distance: ``ε``, problem units; below it the force decreases linearly to
+            zero. ``None``: :data:`DEFAULT_SATURATION` × the problem's interaction scale.
         max_force: the arm's limit, N; every force sent is clipped to it.
         clamp_to_bounds: bring the root translation back inside the bounds.
     """
 
-    scale: float = 1.0
+    scale: float | None = None
     offset: pin.SE3 = field(default_factory=pin.SE3.Identity)
     force_amplitude: float = 1.0
-    saturation_distance: float = 0.05
+    saturation_distance: float | None = None
     max_force: float = 3.0
     clamp_to_bounds: bool = True
 
     def __post_init__(self) -> None:
         for key in ("scale", "saturation_distance", "max_force"):
             value = getattr(self, key)
-            if not (np.isfinite(value) and value > 0):
-                raise DeviceError(f"haptic option {key} must be > 0, got {value}")
+            if value is None and key != "max_force":
+                continue
+            if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
+                raise DeviceError(f"haptic option {key} must be > 0, got {value!r}")
         if not (np.isfinite(self.force_amplitude) and self.force_amplitude >= 0):
             raise DeviceError(
                 f"haptic option force_amplitude must be >= 0 N, got {self.force_amplitude}"
             )
+
+    def at_scale(self, problem_scale: float) -> HapticOptions:
+        """A copy with absolute values: the defaults (``None``) × ``problem_scale``."""
+        s = check_scale(problem_scale)
+        return replace(
+            self,
+            scale=DEFAULT_SCALE * s if self.scale is None else self.scale,
+            saturation_distance=(
+                DEFAULT_SATURATION * s
+                if self.saturation_distance is None
+                else self.saturation_distance
+            ),
+        )
 
 
 class HapticDevice(Device):
@@ -90,8 +115,11 @@ class HapticDevice(Device):
         options: the workspace mapping and force rendering (:class:`HapticOptions`).
         q_rest: configuration giving the coordinates the root does not own (default: the
             neutral configuration).
+        problem_scale: the problem's interaction scale (the defaults of ``options`` are
+            relative to it).
 
     Attributes:
+        options: the options in effect (absolute values).
         now: loop time (s) of the current :meth:`read`; a simulated arm uses it as its clock.
         last_force: the last workspace force rendered (N).
     """
@@ -105,10 +133,11 @@ class HapticDevice(Device):
         space: ConfigurationSpace,
         options: HapticOptions | None = None,
         q_rest: np.ndarray | None = None,
+        problem_scale: float = 1.0,
     ) -> None:
         super().__init__(space.nq)
         self.space = space
-        self.options = options if options is not None else HapticOptions()
+        self.options = (options or HapticOptions()).at_scale(problem_scale)
         self.now = 0.0
         self.last_force = np.zeros(3)
         self._axes = axis_matrix(space)  # (nv, 6): generic axes → tangent
@@ -227,6 +256,7 @@ class VirtualHapticDevice(HapticDevice):
         hand_stiffness: stiffness of the grip, N/m; the handle yields by ``f / k`` along the
             rendered force (``None``: a rigid grip).
         q_rest: coordinates the root does not own.
+        problem_scale: the problem's interaction scale (see :class:`HapticDevice`).
 
     Attributes:
         forces: ``(loop time, workspace force)`` for every force rendered.
@@ -241,8 +271,9 @@ class VirtualHapticDevice(HapticDevice):
         options: HapticOptions | None = None,
         hand_stiffness: float | None = None,
         q_rest: np.ndarray | None = None,
+        problem_scale: float = 1.0,
     ) -> None:
-        super().__init__(space, options, q_rest)
+        super().__init__(space, options, q_rest, problem_scale)
         if hand_stiffness is not None and not (np.isfinite(hand_stiffness) and hand_stiffness > 0):
             raise DeviceError(f"hand_stiffness must be > 0 N/m or None, got {hand_stiffness}")
         self.trajectory = trajectory

@@ -54,7 +54,7 @@ import numpy as np
 from ..spaces.configuration_space import ConfigurationSpace
 from .base import DeviceSample
 from .errors import DeviceError, import_optional
-from .rate_device import RateDevice, axis_index, check_speeds
+from .rate_device import RateDevice, axis_index, check_speeds, with_scaled_speeds
 from .rate_integrator import AXES
 
 log = logging.getLogger(__name__)
@@ -185,7 +185,9 @@ class NotebookOptions:
     """Keyboard and pad mapping.
 
     Attributes:
-        speeds: velocity at full command per axis (x, y, z: m/s; roll, pitch, yaw: rad/s).
+        speeds: velocity at full command per axis (x, y, z: problem units/s; roll, pitch,
+            yaw: rad/s); ``None``: :data:`~hpp_irrt.devices.rate_device.DEFAULT_SPEEDS`, x, y, z
+            relative to the problem's scale (``problem_scale`` of the device).
         bindings: ``(KeyboardEvent.code, axis, sign)`` triples.
         pad_axes: the generic axes of the pad's x and y.
         slow_keys: keys that multiply the speeds by ``slow_factor`` while held.
@@ -194,7 +196,7 @@ class NotebookOptions:
         world_rotations: rotations about world axes (else about the body's).
     """
 
-    speeds: tuple[float, ...] = (0.2, 0.2, 0.2, 1.0, 1.0, 1.0)
+    speeds: tuple[float, ...] | None = None
     bindings: tuple[tuple[str, str, float], ...] = DEFAULT_BINDINGS
     pad_axes: tuple[str, str] = ("x", "y")
     slow_keys: tuple[str, ...] = ("ShiftLeft", "ShiftRight")
@@ -223,6 +225,7 @@ class NotebookDevice(RateDevice):
         widget: a :class:`JoystickWidget`, or any object with the attributes ``held``
             (key codes), ``pad`` ([x, y]) and ``beat`` (int); created when ``None``.
         options: the mapping (:class:`NotebookOptions`).
+        problem_scale: the problem's interaction scale (default speeds are relative to it).
 
     Display it (``display(device)``, or the last expression of a cell) to show the pad.
 
@@ -241,8 +244,9 @@ class NotebookDevice(RateDevice):
         q0: np.ndarray,
         widget: Any = None,
         options: NotebookOptions | None = None,
+        problem_scale: float = 1.0,
     ) -> None:
-        self.options = options if options is not None else NotebookOptions()
+        self.options = with_scaled_speeds(options or NotebookOptions(), problem_scale)
         super().__init__(
             space, q0, self.options.speeds, self.options.stale_after, self.options.world_rotations
         )

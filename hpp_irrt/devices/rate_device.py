@@ -4,7 +4,10 @@ A command is a vector of generic axes ``u ∈ [-1, 1]⁶`` over ``(x, y, z, roll
 (:data:`~hpp_irrt.devices.rate_integrator.AXES`); the velocity is
 ``v = A · diag(gain) · u`` with ``A`` the axis matrix of the space
 (:func:`~hpp_irrt.devices.rate_integrator.axis_matrix`) and ``gain`` the speed at full
-command, m/s (x, y, z) and rad/s (roll, pitch, yaw). A
+command, problem units/s (x, y, z) and rad/s (roll, pitch, yaw). By default the translation
+speeds are relative to the problem's interaction scale (:data:`DEFAULT_SPEEDS`,
+:mod:`hpp_irrt.scale`: the same share of the scene per second whatever its units); speeds
+given in a device's options are absolute. A
 :class:`~hpp_irrt.devices.rate_integrator.RateIntegrator` integrates it on the Lie group,
 and a command not renewed for ``stale_after`` reads as zero velocity (a closed tab, a lost
 key-up, a reader that died).
@@ -18,14 +21,21 @@ when the counter moved.
 from __future__ import annotations
 
 from abc import abstractmethod
-from typing import Any
+from dataclasses import replace
+from typing import Any, TypeVar
 
 import numpy as np
 
 from ..spaces.configuration_space import ConfigurationSpace
-from .base import Device, DeviceSample
+from .base import Device, DeviceSample, check_scale
 from .errors import DeviceError
 from .rate_integrator import AXES, RateIntegrator, axis_matrix
+
+#: Default speeds at full command per generic axis: x, y, z in problem scales per second
+#: (multiplied by the problem's interaction scale), roll, pitch, yaw in rad/s.
+DEFAULT_SPEEDS = (0.2, 0.2, 0.2, 1.0, 1.0, 1.0)
+
+Options = TypeVar("Options")
 
 
 def axis_index(axis: str) -> int:
@@ -36,10 +46,27 @@ def axis_index(axis: str) -> int:
         raise DeviceError(f"unknown axis {axis!r}; axes are {', '.join(AXES)}") from None
 
 
-def check_speeds(speeds: tuple[float, ...]) -> None:
-    """Refuse speeds that are not one finite value ≥ 0 per generic axis."""
-    if len(speeds) != len(AXES) or not all(np.isfinite(s) and s >= 0 for s in speeds):
-        raise DeviceError(f"speeds need one value >= 0 per axis {AXES}, got {speeds}")
+def check_speeds(speeds: tuple[float, ...] | None) -> None:
+    """Refuse speeds that are not one finite value ≥ 0 per generic axis (``None``: the
+    defaults)."""
+    if speeds is None:
+        return
+    try:
+        valid = len(speeds) == len(AXES) and all(np.isfinite(s) and s >= 0 for s in speeds)
+    except TypeError:
+        valid = False
+    if not valid:
+        raise DeviceError(f"speeds need one value >= 0 per axis {AXES}, got {speeds!r}")
+
+
+def with_scaled_speeds(options: Options, problem_scale: float) -> Options:
+    """``options`` with absolute ``speeds``: the ones given, or :data:`DEFAULT_SPEEDS` with
+    the translations multiplied by ``problem_scale``."""
+    if options.speeds is not None:
+        return options
+    scale = check_scale(problem_scale)
+    speeds = tuple(v * scale if i < 3 else v for i, v in enumerate(DEFAULT_SPEEDS))
+    return replace(options, speeds=speeds)
 
 
 class RateDevice(Device):

@@ -4,36 +4,43 @@ The user's configuration at device time ``t`` (s) is::
 
     q(t) = clamp( g(t) ⊕ [ c(t) + e(t)·s(t) + r(t) ] )
 
-all terms tangent vectors at the nominal point ``g(t)`` (metres for translations, radians
-for rotations), ``⊕`` the configuration space's ``integrate`` and ``clamp`` bringing the
-vector coordinates back inside the bounds (a hand stays in its workspace).
+all terms tangent vectors at the nominal point ``g(t)`` (problem units for translations,
+radians for rotations), ``⊕`` the configuration space's ``integrate`` and ``clamp`` bringing
+the vector coordinates back inside the bounds (a hand stays in its workspace).
+
+Units: a :class:`Dexterity` gives its lengths in units of the problem's interaction scale
+``s`` (:mod:`hpp_irrt.scale`): a speed of 0.15 is 0.15·s per second. The user multiplies them
+by ``problem_scale`` (``make_device`` passes ``problem.scale``), so that the same problem in
+centimetres gives the same timeline, positions / s equal at equal times. Times (dwell, delays,
+frequencies) and the compliance rate are not scaled.
 
 Nominal motion g(t) — minimum jerk (Flash & Hogan, J. Neurosci. 5, 1985)
     Waypoint to waypoint along the geodesic of each segment, ``g = interpolate(wᵢ, wᵢ₊₁,
     σ(τ))`` with ``σ(τ) = 10τ³ − 15τ⁴ + 6τ⁵`` and ``τ = (t − tᵢ)/Tᵢ`` ∈ [0, 1]: zero velocity
     and acceleration at both ends, peak speed 1.875× the mean. The duration of segment i
-    is ``Tᵢ = dᵢ / speed``, ``dᵢ`` its metric length (m) and ``speed`` the dexterity's mean
-    speed (m/s of the metric). The user holds the first waypoint for ``start_delay`` s,
-    dwells ``dwell`` s at each intermediate waypoint, and holds the last one after
-    :attr:`SimulatedUser.duration`.
+    is ``Tᵢ = dᵢ / v``, ``dᵢ`` its metric length and ``v = speed·s`` the dexterity's mean
+    speed (problem units of the metric per second). The user holds the first waypoint for
+    ``start_delay`` s, dwells ``dwell`` s at each intermediate waypoint, and holds the last
+    one after :attr:`SimulatedUser.duration`.
 
 Tremor r(t) — physiological tremor, 8–12 Hz
     On each tangent coordinate, a sum of :data:`TREMOR_COMPONENTS` sinusoids with
     frequencies uniform in [8, 12] Hz and uniform random phases. Amplitudes are chosen so
     that the RMS over time of the *metric* norm ``‖W·r‖`` equals the dexterity's
-    ``tremor`` (m); rotational coordinates are divided by the rotation weight ``w`` (m/rad).
-    About 0.2 mm RMS at the hand for an expert. Tremor never stops, idle phases included.
+    ``tremor·s``; rotational coordinates are divided by the rotation weight ``w`` (units/rad).
+    About 0.2 mm RMS at the hand for an expert on a problem of scale 1 m. Tremor never stops,
+    idle phases included.
 
 Straying s(t) — path-following error, 0.05–0.5 Hz
     The same construction with :data:`STRAY_COMPONENTS` sinusoids per coordinate,
-    frequencies log-uniform in [0.05, 0.5] Hz, RMS metric norm the dexterity's ``stray``
-    (m): a novice wanders several centimetres off the guide (and cuts through obstacles
-    that the guide grazes), an expert a few millimetres. The envelope ``e(t)`` ∈ [0, 1]
+    frequencies log-uniform in [0.05, 0.5] Hz, RMS metric norm the dexterity's ``stray·s``:
+    a novice wanders several per cent of the scale off the guide (and cuts through obstacles
+    that the guide grazes), an expert a few thousandths. The envelope ``e(t)`` ∈ [0, 1]
     (a minimum-jerk ramp over at most 1 s) switches it on when the motion starts and off
     when it ends, so that the user holds the first and the last waypoints.
 
 Compliance c(t) — a user who follows the planner's hint
-    ``send_force(Fa)`` (a tangent vector at the user's configuration, m) makes the user drift
+    ``send_force(Fa)`` (a tangent vector at the user's configuration) makes the user drift
     along it: ``dc/dt = k·Fa(t)``, ``k`` the compliance (1/s), ``Fa`` piecewise constant
     from the device time of the last ``read`` before it was received. ``c`` is accumulated
     in the tangent space at the nominal point: exact for translations, first order in the
@@ -54,8 +61,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import ConfigurationError
+from ..scale import USER_LENGTHS
 from ..spaces.configuration_space import ConfigurationSpace
-from .base import Device, DeviceSample
+from .base import Device, DeviceSample, check_scale
 from .errors import DeviceError
 
 log = logging.getLogger(__name__)
@@ -73,16 +81,21 @@ STRAY_RAMP = 1.0
 
 @dataclass(frozen=True)
 class Dexterity:
-    """How well a simulated user follows the guide.
+    """How well a simulated user follows the guide, and how widely the planner samples
+    around them. Lengths are in units of the problem's interaction scale ``s``
+    (:mod:`hpp_irrt.scale`; 1 m on a metre-sized problem).
 
     Attributes:
         name: a label for reports.
-        speed: mean speed along the guide, m/s of the configuration metric.
-        tremor: RMS metric amplitude of the 8–12 Hz tremor, m.
-        stray: RMS metric amplitude of the 0.05–0.5 Hz deviation from the guide, m.
+        speed: mean speed along the guide, scales/s of the configuration metric.
+        tremor: RMS metric amplitude of the 8–12 Hz tremor, scales.
+        stray: RMS metric amplitude of the 0.05–0.5 Hz deviation from the guide, scales.
         compliance: default rate (1/s) at which the user drifts along the force received
             (0: ignores it).
         dwell: pause at each intermediate waypoint, s.
+        sigma: σ⊥, spread of the planner's guided samples across ``Fr`` around this user,
+            scales (:mod:`hpp_irrt.sampling`): the less precise the user, the wider the
+            planner looks around them (SPEC §3, "σ scales with the user's dexterity").
     """
 
     name: str = "custom"
@@ -91,10 +104,13 @@ class Dexterity:
     stray: float = 0.015
     compliance: float = 1.0
     dwell: float = 0.3
+    sigma: float = 0.1
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.speed) and self.speed > 0):
-            raise DeviceError(f"dexterity {self.name!r}: speed must be > 0 m/s, got {self.speed}")
+        for key in ("speed", "sigma"):
+            value = getattr(self, key)
+            if not (np.isfinite(value) and value > 0):
+                raise DeviceError(f"dexterity {self.name!r}: {key} must be > 0, got {value}")
         for key in ("tremor", "stray", "compliance", "dwell"):
             value = getattr(self, key)
             if not (np.isfinite(value) and value >= 0):
@@ -114,13 +130,22 @@ class Dexterity:
         """A copy with some fields changed (e.g. ``tremor=0`` for tests)."""
         return replace(self, **changes)
 
+    def with_absolute(self, values: dict[str, float], scale: float) -> Dexterity:
+        """A copy with some fields set from absolute values (problem units, as in a
+        ``[guide]`` table): lengths and speeds are divided by the problem's ``scale``."""
+        return replace(
+            self, **{k: v / scale if k in USER_LENGTHS else v for k, v in values.items()}
+        )
 
-#: Preset dexterities. A novice is slow, shaky and wanders centimetres off the guide; an
-#: expert is fast and follows within millimetres (tremor ~0.2 mm RMS, NOTES.md).
+
+#: Preset dexterities (lengths in scales). A novice is slow, shaky, wanders several per cent
+#: of the scale off the guide and gets a wide sampling spread; an expert is fast, follows
+#: within a few thousandths (tremor ~0.2 mm RMS at a 1 m scale, NOTES.md) and gets a narrow
+#: one.
 DEXTERITIES: dict[str, Dexterity] = {
-    "novice": Dexterity("novice", speed=0.08, tremor=8e-4, stray=0.04, compliance=0.5, dwell=0.6),
-    "medium": Dexterity("medium", speed=0.15, tremor=4e-4, stray=0.015, compliance=1.0, dwell=0.3),
-    "expert": Dexterity("expert", speed=0.25, tremor=2e-4, stray=0.004, compliance=2.0, dwell=0.15),
+    "novice": Dexterity("novice", 0.08, 8e-4, 0.04, compliance=0.5, dwell=0.6, sigma=0.15),
+    "medium": Dexterity("medium", 0.15, 4e-4, 0.015, compliance=1.0, dwell=0.3, sigma=0.10),
+    "expert": Dexterity("expert", 0.25, 2e-4, 0.004, compliance=2.0, dwell=0.15, sigma=0.07),
 }
 
 
@@ -171,10 +196,15 @@ class SimulatedUser(Device):
         seed: seed of the generator of the tremor and straying parameters.
         compliance: drift rate along the received force, 1/s (``None``: the dexterity's).
         start_delay: time holding the first waypoint before moving, s.
+        problem_scale: the problem's interaction scale (problem units) the dexterity's lengths
+            are multiplied by (:mod:`hpp_irrt.scale`).
+
+    Attributes:
+        speed, tremor_rms, stray_rms: the dexterity's in problem units (× ``problem_scale``).
 
     Raises:
         DeviceError: bad guide shape, waypoint out of bounds (naming it), unknown dexterity,
-            negative compliance or start delay.
+            negative compliance or start delay, a scale that is not > 0.
     """
 
     name = "simulated"
@@ -188,12 +218,17 @@ class SimulatedUser(Device):
         seed: int = 0,
         compliance: float | None = None,
         start_delay: float = 0.5,
+        problem_scale: float = 1.0,
     ) -> None:
         super().__init__(space.nq)
         self.space = space
         if not isinstance(dexterity, Dexterity):
             dexterity = Dexterity.preset(dexterity)
         self.dexterity = dexterity
+        self.problem_scale = check_scale(problem_scale)
+        self.speed = dexterity.speed * self.problem_scale
+        self.tremor_rms = dexterity.tremor * self.problem_scale
+        self.stray_rms = dexterity.stray * self.problem_scale
         self.compliance = float(self.dexterity.compliance if compliance is None else compliance)
         if not (np.isfinite(self.compliance) and self.compliance >= 0):
             raise DeviceError(f"compliance must be >= 0 (1/s), got {compliance}")
@@ -207,11 +242,9 @@ class SimulatedUser(Device):
         rng = np.random.default_rng(seed)
         weights = space.tangent_weights
         self._tremor = _Oscillator(
-            rng, weights, self.dexterity.tremor, TREMOR_BAND, TREMOR_COMPONENTS, False
+            rng, weights, self.tremor_rms, TREMOR_BAND, TREMOR_COMPONENTS, False
         )
-        self._stray = _Oscillator(
-            rng, weights, self.dexterity.stray, STRAY_BAND, STRAY_COMPONENTS, True
-        )
+        self._stray = _Oscillator(rng, weights, self.stray_rms, STRAY_BAND, STRAY_COMPONENTS, True)
         # compliance: forces as (device time from which they apply, force, offset then)
         self._force_t: list[float] = []
         self._force_f: list[np.ndarray] = []
@@ -248,7 +281,7 @@ class SimulatedUser(Device):
     def _plan_timing(self) -> None:
         W = self.waypoints
         lengths = np.array([self.space.distance(W[i], W[i + 1]) for i in range(len(W) - 1)])
-        self.segment_durations = lengths / self.dexterity.speed
+        self.segment_durations = lengths / self.speed
         starts = []
         t = self.start_delay
         for i, T in enumerate(self.segment_durations):
@@ -296,11 +329,11 @@ class SimulatedUser(Device):
         return min(rise, fall)
 
     def tremor(self, t: float) -> np.ndarray:
-        """``r(t)``, tangent vector (m, rad)."""
+        """``r(t)``, tangent vector (problem units, rad)."""
         return self._tremor(t)
 
     def stray(self, t: float) -> np.ndarray:
-        """``e(t)·s(t)``, tangent vector (m, rad)."""
+        """``e(t)·s(t)``, tangent vector (problem units, rad)."""
         e = self.envelope(t)
         return e * self._stray(t) if e > 0 else np.zeros(self.space.nv)
 
@@ -339,7 +372,7 @@ class SimulatedUser(Device):
         return DeviceSample(t, self.configuration_at(t))
 
     def send_force(self, force: np.ndarray) -> None:
-        """Receive ``Fa`` (tangent vector, m): drift along it from the last read's time on."""
+        """Receive ``Fa`` (tangent vector): drift along it from the last read's time on."""
         if self.compliance <= 0:
             return
         f = np.asarray(force, dtype=float).ravel()

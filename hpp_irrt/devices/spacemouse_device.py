@@ -6,7 +6,8 @@ non-blocking ``read()``) is turned into a velocity per axis::
     u_k = sign_k · speed_k · D(a_k),      D(a) = sign(a) · max(|a| − δ, 0) / (1 − δ)
 
 ``δ`` the dead zone (fraction of full deflection; ``D`` is continuous and reaches 1 at full
-deflection), ``speed`` in m/s for x, y, z and rad/s for roll, pitch, yaw. ``u`` is mapped to
+deflection), ``speed`` in problem units/s for x, y, z (by default relative to the problem's
+interaction scale, :mod:`hpp_irrt.scale`) and rad/s for roll, pitch, yaw. ``u`` is mapped to
 the tangent space (:func:`~hpp_irrt.devices.rate_integrator.axis_matrix`) and integrated by
 a :class:`~hpp_irrt.devices.rate_integrator.RateIntegrator` (rotations about world axes,
 translations clamped to the bounds, zero velocity once no report came for ``stale_after``).
@@ -36,7 +37,7 @@ import numpy as np
 from ..spaces.configuration_space import ConfigurationSpace
 from .base import DeviceSample
 from .errors import DeviceDisconnected, DeviceError, DeviceUnavailable
-from .rate_device import RateDevice
+from .rate_device import RateDevice, check_speeds, with_scaled_speeds
 from .rate_integrator import AXES, deadzone
 
 log = logging.getLogger(__name__)
@@ -58,7 +59,9 @@ class SpaceMouseOptions:
     """Rate mapping of a SpaceMouse.
 
     Attributes:
-        speeds: velocity at full deflection per axis (x, y, z: m/s; roll, pitch, yaw: rad/s).
+        speeds: velocity at full command per axis (x, y, z: problem units/s; roll, pitch,
+            yaw: rad/s); ``None``: :data:`~hpp_irrt.devices.rate_device.DEFAULT_SPEEDS`, x, y, z
+            relative to the problem's scale (``problem_scale`` of the device).
         signs: ±1 per axis, to flip an axis.
         deadzone: ``δ``, fraction of full deflection read as zero.
         stale_after: s without a HID report after which the velocity reads zero (``None``:
@@ -71,7 +74,7 @@ class SpaceMouseOptions:
         world_rotations: rotations about world axes (else about the body's).
     """
 
-    speeds: tuple[float, ...] = (0.2, 0.2, 0.2, 1.0, 1.0, 1.0)
+    speeds: tuple[float, ...] | None = None
     signs: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
     deadzone: float = 0.05
     stale_after: float | None = 0.5
@@ -82,10 +85,9 @@ class SpaceMouseOptions:
     world_rotations: bool = True
 
     def __post_init__(self) -> None:
-        if len(self.speeds) != len(AXES) or len(self.signs) != len(AXES):
-            raise DeviceError(f"speeds and signs need one value per axis {AXES}")
-        if not all(np.isfinite(s) and s >= 0 for s in self.speeds):
-            raise DeviceError(f"speeds must be >= 0, got {self.speeds}")
+        check_speeds(self.speeds)
+        if len(self.signs) != len(AXES):
+            raise DeviceError(f"signs need one value per axis {AXES}, got {self.signs}")
         if not 0.0 <= self.deadzone < 1.0:
             raise DeviceError(f"deadzone must be in [0, 1), got {self.deadzone}")
         if not self.poll_period > 0:
@@ -142,6 +144,7 @@ class SpaceMouseDevice(RateDevice):
         opener: a callable returning an opened device with non-blocking ``read()`` and
             ``close()`` (default: ``pyspacemouse.open`` with the options); for tests and
             custom drivers.
+        problem_scale: the problem's interaction scale (default speeds are relative to it).
 
     Raises:
         DeviceUnavailable: pyspacemouse is not installed (at construction); hidapi missing,
@@ -157,8 +160,9 @@ class SpaceMouseDevice(RateDevice):
         q0: np.ndarray,
         options: SpaceMouseOptions | None = None,
         opener: Callable[[], Any] | None = None,
+        problem_scale: float = 1.0,
     ) -> None:
-        self.options = options if options is not None else SpaceMouseOptions()
+        self.options = with_scaled_speeds(options or SpaceMouseOptions(), problem_scale)
         if opener is None:
             _import_pyspacemouse()  # fail early, in the process that builds the device
         gain = np.asarray(self.options.speeds) * np.asarray(self.options.signs)

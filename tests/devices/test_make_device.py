@@ -35,7 +35,12 @@ def test_simulated_follows_the_problem_guide(hole):
 
 def test_simulated_without_guide_goes_to_the_goal(hole):
     no_guide = types.SimpleNamespace(
-        name="p", space=hole.space, guide=None, q_start=hole.q_start, q_goal=hole.q_goal
+        name="p",
+        space=hole.space,
+        guide=None,
+        q_start=hole.q_start,
+        q_goal=hole.q_goal,
+        scale=hole.scale,
     )
     user = make_device("simulated", no_guide)
     np.testing.assert_allclose(user.waypoints, [hole.q_start, hole.q_goal])

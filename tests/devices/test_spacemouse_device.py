@@ -172,8 +172,10 @@ def test_real_pyspacemouse_without_hardware_is_unavailable(ff):
 def test_bad_options():
     with pytest.raises(DeviceError, match="deadzone"):
         SpaceMouseOptions(deadzone=1.0)
-    with pytest.raises(DeviceError, match="one value per axis"):
+    with pytest.raises(DeviceError, match="speeds need one value >= 0 per axis"):
         SpaceMouseOptions(speeds=(1.0, 1.0))
+    with pytest.raises(DeviceError, match="signs need one value per axis"):
+        SpaceMouseOptions(signs=(1.0, 1.0))
 
 
 class PicklableOpener:
