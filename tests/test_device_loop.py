@@ -171,3 +171,37 @@ def test_the_loop_process_is_a_fresh_interpreter_not_a_fork():
         assert os.getsid(loop.pid) == loop.pid != os.getsid(0)  # its own session
     finally:
         loop.stop()
+
+
+def test_thresholds_are_relative_to_the_problem_scale():
+    from hpp_irrt.device_loop import _Filter
+
+    centimetre = space_of("freeflyer", bound=100.0, weight=20.0)
+    loop = DeviceLoop(Sliding(), centimetre, DeviceLoopOptions(process=False), scale=100.0)
+    options = loop.options
+    assert (options.idle_speed, options.max_jump, options.bounds_margin) == pytest.approx(
+        (2.0, 50.0, 50.0)
+    )
+    loop.shared.close(unlink=True)
+    assert DeviceLoopOptions().at_scale(1.0).max_jump == 0.5  # a metre problem: as before
+    filt = _Filter(centimetre, options)
+    filt.accept(0.0, se3([0.0, 0.0, 0.0]))
+    assert filt.verdict(se3([40.0, 0.0, 0.0])) == ""  # 0.4 scale: a fast hand, accepted
+    assert filt.verdict(se3([60.0, 0.0, 0.0])) == "jump"  # 0.6 scale: an outlier
+    filt.accept(0.1, se3([0.0, 0.5, 0.0]))
+    assert filt.last_motion == -np.inf  # 0.5 cm over the 0.5 s horizon: 1 cm/s, idle
+    filt.accept(0.2, se3([0.0, 2.0, 0.0]))
+    assert filt.last_motion == 0.2  # 2 cm: 4 cm/s > 0.02 scale/s, moving
+    filt.history.clear()  # (no previous sample: no jump)
+    assert filt.verdict(se3([0.0, 0.0, 140.0])) == ""  # within the 50 cm margin
+    assert filt.verdict(se3([0.0, 0.0, 160.0])) == "out of range"
+    # explicit values are absolute
+    assert DeviceLoopOptions(idle_speed=0.5).at_scale(100.0).idle_speed == 0.5
+
+
+@pytest.mark.parametrize(
+    "key, value", [("max_jump", -1.0), ("idle_speed", "slow"), ("bounds_margin", np.nan)]
+)
+def test_bad_thresholds_are_refused(key, value):
+    with pytest.raises(ValueError, match=f"DeviceLoopOptions.{key} must be"):
+        DeviceLoopOptions(**{key: value})

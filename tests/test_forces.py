@@ -83,3 +83,30 @@ def test_force_options_are_validated():
         ForceOptions(alpha=1.5)
     with pytest.raises(ValueError, match="neighbours"):
         ForceOptions(neighbours=0)
+
+
+def test_fa_of_a_problem_x100_is_the_same_in_normalised_units():
+    metre, centimetre = ForceOptions.at_scale(1.3), ForceOptions.at_scale(130.0)
+    assert metre.goal_epsilon == pytest.approx(0.05 * 1.3)
+    assert centimetre.goal_epsilon == pytest.approx(100 * metre.goal_epsilon)
+    assert ForceOptions.at_scale(130.0, goal_epsilon=2.0, alpha=0.3) == ForceOptions(
+        alpha=0.3, goal_epsilon=2.0
+    )  # values given are absolute
+    space = space_of("translation2d")
+    big = ConfigurationSpace(space.model, -500 * np.ones(2), 500 * np.ones(2), 50.0)
+    nodes = np.array([[1.0, 0.0], [0.0, 2.0], [-1.0, -1.0]])
+    collisions, goal = np.array([0, 2, 1]), np.array([0.1, 0.5, 2.0])
+    q_user, q_before = np.array([0.2, 0.1]), np.array([0.0, 0.1])
+    f1 = compute_forces(space, q_user, q_before, nodes, collisions, goal, metre)
+    f100 = compute_forces(
+        big, 100 * q_user, 100 * q_before, 100 * nodes, collisions, 100 * goal, centimetre
+    )
+    np.testing.assert_allclose(f100.fa, 100 * f1.fa, rtol=1e-12)
+    np.testing.assert_allclose(f100.fr, 100 * f1.fr, rtol=1e-12)
+    # with the former absolute ε_d the copy's weights would differ (nearer nodes pull harder)
+    f_abs = compute_forces(
+        big, 100 * q_user, 100 * q_before, 100 * nodes, collisions, 100 * goal, metre
+    )
+    assert not np.allclose(f_abs.fa, 100 * f1.fa, rtol=1e-3)
+    with pytest.raises(ValueError, match="scale must be > 0"):
+        ForceOptions.at_scale(float("nan"))

@@ -76,3 +76,27 @@ def test_sampling_options_are_validated():
         SamplingOptions(uniform_fraction=-0.1)
     with pytest.raises(ValueError, match="sigma"):
         SamplingOptions(sigma=0)
+
+
+def test_sigma_follows_the_dexterity_and_the_scale():
+    from hpp_irrt.devices import DEXTERITIES
+
+    problem = load_problem("easy")
+    space = problem.space
+    q_user = np.array([0.0, 0, 0, 0, 0, 0, 1])
+    spreads = {}
+    for level, dexterity in DEXTERITIES.items():
+        options = SamplingOptions.for_user(problem.scale, dexterity.sigma, uniform_fraction=0.2)
+        assert options.sigma == pytest.approx(dexterity.sigma * problem.scale)
+        assert options.uniform_fraction == 0.2  # the other fields as given
+        Q = guided_samples(space, np.random.default_rng(3), q_user, np.zeros(6), 5000, options)
+        V = space.differences(np.repeat(q_user[None, :], len(Q), 0), Q)
+        spreads[level] = V[:, :3].std()
+        assert spreads[level] == pytest.approx(options.sigma, rel=0.05)
+    # σ grows as dexterity falls: the planner looks wider around a less precise user
+    assert spreads["novice"] > spreads["medium"] > spreads["expert"]
+    assert SamplingOptions.for_user(100.0, 0.1).sigma == pytest.approx(10.0)
+    with pytest.raises(ValueError, match="scale must be > 0"):
+        SamplingOptions.for_user(0.0, 0.1)
+    with pytest.raises(ValueError, match="sigma must be > 0"):
+        SamplingOptions.for_user(1.0, -0.1)

@@ -102,3 +102,35 @@ def test_bad_options(ff):
     device = VirtualHapticDevice(ff, lambda t: se3([0, 0, 0]))
     with pytest.raises(DeviceError, match="6 values"):
         device.send_force(np.zeros(3))
+
+
+def test_workspace_and_saturation_follow_the_problem_scale():
+    hand = se3([0.0, 0.0, 0.0])
+    metre = VirtualHapticDevice(space_of("freeflyer"), lambda t: hand)
+    centimetre = VirtualHapticDevice(
+        space_of("freeflyer", 100.0), lambda t: hand, problem_scale=100
+    )
+    assert (metre.options.scale, metre.options.saturation_distance) == (1.0, 0.05)
+    assert centimetre.options.scale == 100.0
+    assert centimetre.options.saturation_distance == pytest.approx(5.0)
+    # a handle 0.1 m along x moves the robot 0.1 scale: 10 cm on the centimetre problem
+    pose = pin.SE3(pin.rpy.rpyToMatrix(0.2, 0.0, 0.4), np.array([0.1, -0.05, 0.02]))
+    q1, q100 = metre.pose_to_configuration(pose), centimetre.pose_to_configuration(pose)
+    np.testing.assert_allclose(q100[:3], 100 * q1[:3], atol=1e-12)
+    np.testing.assert_allclose(q100[3:], q1[3:], atol=1e-12)
+    # the same force for the same normalised Fa (the spring region included)
+    for fa in ([0.02, 0.0, 0.01, 0, 0, 0], [0.3, -0.2, 0.0, 0, 0, 0]):
+        fa = np.array(fa)
+        np.testing.assert_allclose(
+            centimetre.workspace_force(100 * fa), metre.workspace_force(fa), rtol=1e-12
+        )
+    # values given are absolute
+    given = HapticOptions(scale=2.0, saturation_distance=0.5)
+    device = VirtualHapticDevice(
+        space_of("freeflyer", 100.0), lambda t: hand, given, problem_scale=100
+    )
+    assert (device.options.scale, device.options.saturation_distance) == (2.0, 0.5)
+    with pytest.raises(DeviceError, match="saturation_distance must be > 0"):
+        HapticOptions(saturation_distance=0.0)
+    with pytest.raises(DeviceError, match="problem_scale"):
+        VirtualHapticDevice(space_of("freeflyer"), lambda t: hand, problem_scale=-1.0)

@@ -88,3 +88,20 @@ def test_planar_problem_guide():
     user = make_device("simulated", problem, "novice", seed=2)
     for t in np.linspace(0, user.duration, 40):
         assert problem.space.within_bounds(user.configuration_at(t))[0]
+
+
+def test_devices_get_the_problem_scale(hole):
+    assert hole.scale == pytest.approx(1.095, abs=1e-3)
+    user = make_device("simulated", hole, "medium")
+    assert user.problem_scale == hole.scale
+    assert user.speed == pytest.approx(0.15 * hole.scale)
+    widget = types.SimpleNamespace(held=[], pad=[0.0, 0.0], beat=0)
+    keyboard = make_device("keyboard", hole, widget=widget)
+    assert keyboard.options.speeds[0] == pytest.approx(0.2 * hole.scale)
+    arm = make_device("haptic", hole)
+    assert arm.options.scale == pytest.approx(hole.scale)
+    assert arm.dexterity is not None and arm.dexterity.name == "medium"
+    # a scale given explicitly wins
+    assert make_device("simulated", hole, problem_scale=2.0).speed == pytest.approx(0.3)
+    # replays are recorded positions: nothing to scale
+    assert make_device("replay", hole, t=[0.0], q=[hole.q_start]).dexterity is None

@@ -1,10 +1,12 @@
+import types
+
 import numpy as np
 import pytest
 
 from hpp_irrt.devices import DeviceError, RateDevice
 from hpp_irrt.devices.rate_device import axis_index, check_speeds
 
-from .conftest import se3
+from .conftest import se3, space_of
 
 
 class Lever(RateDevice):
@@ -61,3 +63,43 @@ def test_axis_names_and_speeds_are_checked():
         check_speeds((1.0, -1.0, 0, 0, 0, 0))
     with pytest.raises(DeviceError, match="one value >= 0 per axis"):
         check_speeds((1.0, float("nan"), 0, 0, 0, 0))
+
+
+@pytest.mark.parametrize("kind", ["keyboard", "gamepad", "spacemouse"])
+def test_default_speeds_are_relative_to_the_problem_scale(kind):
+    from hpp_irrt.devices import GamepadDevice, NotebookDevice, SpaceMouseDevice
+    from hpp_irrt.devices.rate_device import DEFAULT_SPEEDS
+
+    def device(problem_scale, options=None):
+        space = space_of("freeflyer", bound=problem_scale)
+        q0 = se3([0.0, 0.0, 0.0])
+        if kind == "keyboard":
+            widget = types.SimpleNamespace(held=["KeyD", "KeyQ"], pad=[0.0, 0.0], beat=0)
+            return NotebookDevice(space, q0, widget, options, problem_scale=problem_scale)
+        if kind == "gamepad":
+            axis = types.SimpleNamespace
+            pad = types.SimpleNamespace(
+                axes=[axis(value=1.0), axis(value=0.0), axis(value=-1.0)],
+                buttons=[],
+                connected=True,
+            )
+            return GamepadDevice(space, q0, pad, options, problem_scale=problem_scale)
+        return SpaceMouseDevice(space, q0, options, opener=object, problem_scale=problem_scale)
+
+    state = {
+        "keyboard": (frozenset({"KeyD", "KeyQ"}), np.zeros(2)),
+        "gamepad": ((1.0, 0.0, -1.0), (), True),
+        "spacemouse": np.array([1.0, 0.0, 0.0, 0.0, 0.0, 1.0]),
+    }[kind]
+    metre, centimetre = device(1.0), device(100.0)
+    v1, v100 = metre.velocity_of(state), centimetre.velocity_of(state)
+    assert v1[0] == pytest.approx(DEFAULT_SPEEDS[0]) and v1[5] == pytest.approx(DEFAULT_SPEEDS[5])
+    np.testing.assert_allclose(v100[:3], 100 * v1[:3])  # translations: the same share of the scene
+    np.testing.assert_allclose(v100[3:], v1[3:])  # rotations: rad/s, not scaled
+    assert centimetre.options.speeds[:3] == pytest.approx((20.0, 20.0, 20.0))
+    # speeds given are absolute, whatever the scale
+    options_class = type(metre.options)
+    given = device(100.0, options_class(speeds=(0.5, 0.5, 0.5, 2.0, 2.0, 2.0)))
+    assert given.velocity_of(state)[0] == pytest.approx(0.5)
+    with pytest.raises(DeviceError, match="problem_scale must be > 0"):
+        device(0.0)

@@ -263,3 +263,35 @@ def test_start_begins_a_new_run(ff, guide):
     user.start()
     assert user.read(0.0) is not None  # times restart at 0
     assert ff.distance(user.read(6.0).q, drifted) == pytest.approx(0.1)  # forces forgotten
+
+
+def test_lengths_are_relative_to_the_problem_scale(guide):
+    metre = space_of("freeflyer", 1.0, weight=0.2)
+    centimetre = space_of("freeflyer", 100.0, weight=20.0)
+    scaled = guide.copy()
+    scaled[:, :3] *= 100
+    a = SimulatedUser(metre, guide, "novice", seed=4)
+    b = SimulatedUser(centimetre, scaled, "novice", seed=4, problem_scale=100.0)
+    novice = DEXTERITIES["novice"]
+    assert (a.speed, a.tremor_rms, a.stray_rms) == (novice.speed, novice.tremor, novice.stray)
+    assert b.speed == pytest.approx(100 * novice.speed)
+    assert b.stray_rms == pytest.approx(100 * novice.stray)
+    assert b.duration == pytest.approx(a.duration)
+    for t in np.linspace(0.0, a.duration, 50):
+        qa, qb = a.configuration_at(t), b.configuration_at(t)
+        np.testing.assert_allclose(qb[:3], 100 * qa[:3], atol=1e-9)
+        np.testing.assert_allclose(qb[3:], qa[3:], atol=1e-12)
+    with pytest.raises(DeviceError, match="problem_scale must be > 0"):
+        SimulatedUser(metre, guide, problem_scale=0.0)
+
+
+def test_sigma_grows_as_dexterity_falls_and_absolute_values_convert():
+    n, m, e = (DEXTERITIES[k] for k in ("novice", "medium", "expert"))
+    assert n.sigma > m.sigma > e.sigma > 0
+    assert m.sigma == pytest.approx(0.1)  # SamplingOptions' former constant on a 1 m scale
+    with pytest.raises(DeviceError, match="sigma must be > 0"):
+        Dexterity("x", sigma=0.0)
+    # absolute values (problem units, a [guide] table's) become relative ones
+    d = m.with_absolute({"speed": 30.0, "stray": 2.0, "dwell": 1.0, "sigma": 5.0}, scale=100.0)
+    assert (d.speed, d.stray, d.dwell, d.sigma) == pytest.approx((0.3, 0.02, 1.0, 0.05))
+    assert d.tremor == m.tremor and d.name == "medium"
