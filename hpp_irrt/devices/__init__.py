@@ -80,8 +80,8 @@ def problem_label(problem: Problem) -> str:
 
 
 def problem_key(problem: Problem) -> str:
-    """What a device made for a problem depends on: its space (bounds, metric weights), query
-    and guide (a digest; works on any object with a problem's attributes)."""
+    """What a device made for a problem depends on: its space (bounds, metric weights), query,
+    guide and interaction scale (a digest; works on any object with a problem's attributes)."""
     space = problem.space
 
     def rounded(a: Any) -> Any:
@@ -110,7 +110,7 @@ def check_device_for(device: Device, problem: Problem) -> None:
         return
     here = problem_label(problem)
     detail = (
-        " (same name, but its parameters, bounds, query or guide differ)"
+        " (same name, but its parameters, bounds, query, guide or scale differ)"
         if made_for["label"] == here
         else ""
     )
