@@ -47,12 +47,16 @@ def run_ours(spec: RunSpec, problem: Problem) -> dict[str, Any]:
     extra: dict[str, Any] = {}
     limit = IterationLimit(spec.iteration_limit) if spec.iteration_limit else None
     if spec.planner.name in ("irrt", "birrt"):
-        from ..devices import make_device
+        from ..devices import make_device, problem_dexterity
         from ..planners import INTERACTIVE_PLANNERS
-        from ..session import InteractiveSession
+        from ..session import InteractiveSession, interaction_options
 
         device = make_device("simulated", problem, spec.user, spec.seed)
-        options = INTERACTIVE_PLANNERS[spec.planner.name].Options()
+        options = interaction_options(
+            problem,
+            problem_dexterity(problem, spec.user),
+            INTERACTIVE_PLANNERS[spec.planner.name].Options,
+        )
         session = InteractiveSession(problem, device, options, seed=spec.seed)
         result = session.run(time_limit=spec.time_limit, termination=limit)
         solution, path, spent = result.solution, result.path, result.shortcut_time

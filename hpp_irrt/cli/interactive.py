@@ -75,9 +75,15 @@ def run(args: argparse.Namespace) -> int:
         if args.live:
             out(f"meshcat: {viewer.url()}")
     try:
+        from ..devices import problem_dexterity
         from ..planners import INTERACTIVE_PLANNERS
+        from ..session import interaction_options
 
-        options = INTERACTIVE_PLANNERS[args.planner].Options()
+        options = interaction_options(
+            problem,
+            problem_dexterity(problem, args.dexterity),
+            INTERACTIVE_PLANNERS[args.planner].Options,
+        )
         session = InteractiveSession(problem, device, options, seed=args.seed, viewer=viewer)
         with Progress(lambda: session.planner, args.time_limit, enabled=not args.quiet):
             result = session.run(time_limit=args.time_limit)
