@@ -121,6 +121,31 @@ class LocomotionController:
             swing_lift=self._blend("swing_lift", idx, w),
         )
 
+    def periods(self, idx: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """The blended gait period (s) of each frame."""
+        return self._blend("period", idx, w)
+
+    def standing(self) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """Sample indices ``(1, k)`` and weights of the standing control ``(0, 0, 0)``, and
+        its gait period (s) and duty factor."""
+        idx0, w0 = self.library.interpolator.weights(np.zeros((1, 3)))[:2]
+        return (
+            idx0,
+            w0,
+            float(self._blend("period", idx0, w0)[0]),
+            float(self._blend("duty", idx0, w0)[0]),
+        )
+
+    def stop_phase(self, phase: float) -> float:
+        """The phase at which a gait run on at the standing sample from ``phase`` has both
+        feet stepped next to the body, in double support (where the settling stops)."""
+        duty = self.standing()[3]
+        need = [
+            np.ceil(phase - FOOT_PHASE_OFFSET[f] - 0.5 * duty) + FOOT_PHASE_OFFSET[f]
+            for f in range(2)
+        ]
+        return float(max(phase, *need))
+
     # ------------------------------------------------------------------ animation
     def animate(self, trajectory: RootTrajectory, phase0: float = 0.0) -> Animation:
         """Whole-body frames along ``trajectory`` (see the module docstring)."""
@@ -133,22 +158,16 @@ class LocomotionController:
         controls = trajectory.controls(times)
         controls[-1] = 0.0  # at rest at the end
         idx, w = self.weights(controls)
-        period = self._blend("period", idx, w)
+        period = self.periods(idx, w)
         phase = phase0 + np.concatenate(
             [[0.0], np.cumsum(0.5 * dt * (1 / period[1:] + 1 / period[:-1]))]
         )
 
         # Final settling: the gait runs at the standing sample until both feet have stepped
         # next to the final pose, then the phase stops (double support) for settle_hold s.
-        idx0, w0 = self.library.interpolator.weights(np.zeros((1, 3)))[:2]
-        t_stand = float(self._blend("period", idx0, w0)[0])
-        duty_stand = float(self._blend("duty", idx0, w0)[0])
+        idx0, w0, t_stand, _ = self.standing()
         phi_end = float(phase[-1])
-        need = [
-            np.ceil(phi_end - FOOT_PHASE_OFFSET[f] - 0.5 * duty_stand) + FOOT_PHASE_OFFSET[f]
-            for f in range(2)
-        ]
-        phi_stop = max(phi_end, *need)
+        phi_stop = self.stop_phase(phi_end)
         n_ext = int(np.ceil((phi_stop - phi_end) * t_stand / dt - 1e-9))
         n_hold = int(np.ceil(opt.settle_hold / dt))
         ext_phase = np.minimum(phi_end + np.arange(1, n_ext + n_hold + 1) * dt / t_stand, phi_stop)

@@ -27,8 +27,13 @@ with no approximation by world-axis boxes:
 
 TOPPRA enforces them at its grid points (every piece of the curve gets its own, its ends
 included); limits are scaled by ``TrajectoryOptions.safety`` so that the trajectory between
-grid points stays within the nominal limits. The trajectory starts and ends at rest
-(``ṡ = 0``); between grid points the path acceleration ``s̈`` is constant (TOPPRA's
+grid points stays within the nominal limits. The trajectory ends at rest (``ṡ = 0``) and
+starts at rest, or — given ``start_speed`` (the interactive planner joining a trajectory
+being walked) — at that forward body speed ``v₀``: the first section starts at
+``ṡ₀ = v₀ / g_v(0)``, so the body velocity is continuous with the one walked; a start speed
+at most ``start_speed_slack`` above what the first grid point allows is lowered to it, a
+larger one raises :class:`TrajectoryError` (the character cannot take that path at that
+speed: brake first). Between grid points the path acceleration ``s̈`` is constant (TOPPRA's
 ``ParametrizeConstAccel``).
 """
 
@@ -99,9 +104,19 @@ class TrajectoryOptions:
     piece_gridpoints: int = 12
     min_gridpoints: int = 40
     path: RootPathOptions = field(default_factory=RootPathOptions)
+    #: relative excess of a ``start_speed`` over the first grid point's limit that is
+    #: lowered to the limit rather than refused (TOPPRA enforces ``safety``-scaled limits)
+    start_speed_slack: float = 0.05
 
 
 def _body_terms(path: toppra.interpolator.AbstractGeometricPath, s: np.ndarray):
+    cached = getattr(path, "body_terms", None)
+    if cached is not None:
+        return cached(s)
+    return _evaluate_body_terms(path, s)
+
+
+def _evaluate_body_terms(path: toppra.interpolator.AbstractGeometricPath, s: np.ndarray):
     q = path(s)
     qs = path(s, 1)
     qss = path(s, 2)
@@ -180,6 +195,17 @@ class SectionPath(toppra.interpolator.AbstractGeometricPath):
             self._batches.append(kind.batch_type([pieces[i] for i in ids]))
             self._group[ids] = g
             self._local[ids] = np.arange(len(ids))
+
+        self._terms: tuple[bytes, tuple[np.ndarray, np.ndarray]] | None = None
+
+    def body_terms(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``g(s)`` and ``g'(s)`` (module docstring), kept for the last ``s`` asked: both
+        constraints ask for the same grid points."""
+        s = np.asarray(s, dtype=float)
+        key = s.tobytes()
+        if self._terms is None or self._terms[0] != key:
+            self._terms = (key, _evaluate_body_terms(self, s))
+        return self._terms[1]
 
     @property
     def length(self) -> float:
@@ -302,7 +328,8 @@ class _SplineSection:
 
 
 class RootTrajectory:
-    """A timed root motion ``t ↦ (x, y, θ)`` (θ unwrapped) starting and ending at rest.
+    """A timed root motion ``t ↦ (x, y, θ)`` (θ unwrapped) ending at rest (and starting at
+    rest unless made with a ``start_speed``).
 
     ``__call__(t, order)`` evaluates the pose (order 0) or its time derivatives;
     :meth:`controls` gives ``(v, ω, v_l)`` in the body frame and :meth:`control_rates` their
@@ -413,22 +440,52 @@ class RootTrajectory:
         )
 
 
+def start_path_speed(path: SectionPath, speed: float) -> float:
+    """``ṡ₀ = v₀ / g_v(0)``: the path speed at which a section starts at forward body speed
+    ``speed`` (m/s); :class:`TrajectoryError` if the section does not start forward."""
+    if speed <= 0.0:
+        return 0.0
+    g, _ = _evaluate_body_terms(path, np.zeros(1))
+    forward = float(g[0, 0])
+    if forward <= 1e-9 or abs(g[0, 2]) > 1e-3 * max(forward, 1e-9):
+        raise TrajectoryError(
+            f"the root path does not start forward along the heading (body-frame tangent "
+            f"{np.round(g[0], 4).tolist()}): it cannot start at {speed:.3f} m/s"
+        )
+    return speed / forward
+
+
 def _time_section(
-    path: SectionPath, limits: LocomotionLimits, options: TrajectoryOptions
+    path: SectionPath,
+    limits: LocomotionLimits,
+    options: TrajectoryOptions,
+    start_speed: float = 0.0,
 ) -> TimeLaw:
     grid = path.gridpoints(options)
     scaled = limits.scaled(options.safety)
+    velocity = BodyVelocityConstraint(scaled)
     instance = toppra.algorithm.TOPPRA(
-        [BodyVelocityConstraint(scaled), BodyAccelerationConstraint(scaled)],
+        [velocity, BodyAccelerationConstraint(scaled)],
         path,
         gridpoints=grid,
         solver_wrapper="seidel",
     )
-    _, sd, _ = instance.compute_parameterization(0.0, 0.0)
+    sd0 = start_path_speed(path, start_speed)
+    if sd0 > 0.0:
+        xmax = float(velocity.compute_constraint_params(path, grid)[-1][0, 1])
+        top = np.sqrt(xmax)
+        if sd0 > top * (1.0 + options.start_speed_slack):
+            raise TrajectoryError(
+                f"the root path cannot start at {start_speed:.3f} m/s: its first point allows "
+                f"{start_speed * top / sd0:.3f} m/s under {scaled}"
+            )
+        sd0 = min(sd0, (1.0 - 1e-3) * top)  # TOPPRA's forward pass fails at the very edge
+    _, sd, _ = instance.compute_parameterization(sd0, 0.0)
     if sd is None or not np.isfinite(sd).all():
+        start = f" from {start_speed:.3f} m/s" if sd0 > 0 else ""
         raise TrajectoryError(
-            f"TOPPRA found no time parametrisation of a {path.length:.2f} m section of the "
-            f"root path under {limits}"
+            f"TOPPRA found no time parametrisation{start} of a {path.length:.2f} m section of "
+            f"the root path under {limits}"
         )
     return TimeLaw(grid, np.maximum(np.asarray(sd, dtype=float), 0.0))
 
@@ -439,25 +496,29 @@ def path_to_trajectory(
     options: TrajectoryOptions | None = None,
     root_joint: str | None = None,
     problem: Problem | None = None,
+    start_speed: float = 0.0,
 ) -> RootTrajectory:
     """PATH_TO_TRAJ: the time-optimal trajectory along a root path under body-frame limits.
 
     ``path`` is a planner's ``Path``, anything with ``.waypoints``, ``(N, 4)`` planar
     configurations, ``(N, 3)`` ``(x, y, θ)`` or ``(N, 2)`` positions (see
     :mod:`hpp_irrt.locomotion.root_path`). With ``problem``, corner blends are checked
-    against its scene and arrays are joined by its space's geodesics. Raises
-    :class:`RootPathError` on a bad path and :class:`TrajectoryError` when TOPPRA finds no
-    parametrisation.
+    against its scene and arrays are joined by its space's geodesics. ``start_speed``
+    (m/s, forward): the speed the trajectory starts at (default at rest; see the module
+    docstring). Raises :class:`RootPathError` on a bad path and :class:`TrajectoryError`
+    when TOPPRA finds no parametrisation.
     """
+    if not (np.isfinite(start_speed) and start_speed >= 0.0):
+        raise TrajectoryError(f"start_speed must be a finite speed >= 0 m/s, got {start_speed}")
     limits = limits if limits is not None else LocomotionLimits()
     options = options if options is not None else TrajectoryOptions()
     start = time.perf_counter()
     curve = build_root_curve(path, root_joint=root_joint, problem=problem, options=options.path)
     sections: list[TimedSection] = []
     t0 = 0.0
-    for pieces in curve.sections:
+    for k, pieces in enumerate(curve.sections):
         section = SectionPath(pieces)
-        law = _time_section(section, limits, options)
+        law = _time_section(section, limits, options, start_speed if k == 0 else 0.0)
         sections.append(TimedSection(section, law, t0))
         t0 += law.duration
     step = options.path.resolution
