@@ -10,7 +10,8 @@ made at its waypoints — the position, heading the bisector of the two segments
 the last segment's direction) — and cubic Bézier curves are laid between them
 (:class:`~hpp_irrt.steering.bezier.BezierSteering`, forward only, curvature-bounded, heading
 = tangent), greedily: from the current configuration, the farthest waypoint joined by a
-curve that is within the curvature bound and collision free for the character's box
+curve — arriving along the bisector, or else along the chord — that is within the
+curvature bound and collision free for the character's box
 (validated by the problem's path validation, a few candidates per batched call) is the
 next one. Where no curve works from a waypoint, the character stops there, turns in place
 toward the next waypoint and walks the straight segment — free for the box at any heading,
@@ -190,8 +191,11 @@ class BezierOptimizer:
                 q[2:4] = way
         while i < len(W) - 1:
             ks = np.arange(len(W) - 1, i, -1)
-            curves, feasible = self.steering.steer(np.repeat(q[None], ks.size, 0), Q[ks])
+            # each waypoint: arriving along its bisector, or along the chord from q
+            ends = np.vstack([Q[ks], np.column_stack([W[ks], _unit(W[ks] - q[:2])])])
+            curves, feasible = self.steering.steer(np.repeat(q[None], len(ends), 0), ends)
             order = np.flatnonzero(feasible)
+            order = order[np.argsort(order % ks.size, kind="stable")]  # farthest first
             chosen = None
             for a in range(0, order.size, opt.group):
                 group = order[a : a + opt.group]
@@ -203,8 +207,8 @@ class BezierOptimizer:
             if chosen is not None:
                 parts.append(curves.take(np.array([chosen])))
                 result.curves += 1
-                i = int(ks[chosen])
-                q = Q[i].copy()
+                i = int(ks[chosen % ks.size])
+                q = ends[chosen].copy()
                 continue
             if moving and i == 0:
                 return None

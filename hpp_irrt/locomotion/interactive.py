@@ -84,6 +84,7 @@ from .position_space import ResolvedTarget, TargetResolver, position_problem
 from .root_path import BlendOptions, RootPathOptions, from_planar
 from .timeline import JoinState, RootTimeline
 from .trajectory import LocomotionLimits, TrajectoryOptions, path_to_trajectory
+from .way import Way
 
 log = logging.getLogger(__name__)
 
@@ -271,6 +272,7 @@ class InteractiveLocomotion:
             replace(self.options.optimizer, horizon=self.options.path_horizon),
         )
         self.resolver.prepare()
+        self.way = Way(self.position)
         self.feed = _GoalFeed()
         self.planner = TargetIRRT(
             self.position,
@@ -302,6 +304,8 @@ class InteractiveLocomotion:
         self.disconnected = False
         self.termination = ""
         self.segment: Path | None = None
+        if hasattr(self, "way"):
+            self.way.clear()
         self.planner.query = self.planner.problem.make_query(self.q0[:2])
         self.planner.start_solve()
 
@@ -419,22 +423,51 @@ class InteractiveLocomotion:
             self.segment = brake
             return True
 
+    def _way(self, join: JoinState, goal: np.ndarray) -> tuple[np.ndarray | None, str]:
+        """The way to ``goal`` from the join (repaired, or from the tree), and what it is:
+        ``"walk"`` (to the goal), ``"walk (nearest)"`` (to the node nearest to it, once the
+        tree searched ``search_time`` s in vain), ``"search"`` (no way yet)."""
+        start = join.q[:2]
+        repaired = self.way.repair(start, goal)
+        if repaired is not None:
+            self._search_since = None
+            return repaired, "walk"
+        planner, opt = self.planner, self.options
+        planner.reroot(start)
+        planner.set_target(goal)
+        path = planner.plan(opt.plan_budget if planner.reached else opt.search_budget)
+        if planner.reached:
+            self._search_since = None
+            return self.way.set(path.waypoints), "walk"
+        if self._search_since is None:
+            self._search_since = join.t
+        if join.t - self._search_since < opt.search_time:
+            return None, "search"
+        self.way.clear()
+        return self.way.taut(path.waypoints), "walk (nearest)"
+
+    def _progress(self, join: JoinState, goal: np.ndarray) -> bool:
+        """Whether the trajectory being walked ends nearer to ``goal`` than the join."""
+        if join.piece < 0:
+            return False
+        piece = self.timeline.pieces[join.piece]
+        end = piece.trajectory(np.array([piece.trajectory.duration]))[0, :2]
+        return bool(np.linalg.norm(end - goal) < np.linalg.norm(join.q[:2] - goal) - 0.05)
+
+    def _cannot_start(self, join: JoinState, goal: np.ndarray) -> str:
+        """The new segment cannot start from the join: go on with the trajectory being
+        walked if it brings the character nearer to the goal, else brake."""
+        if self._progress(join, goal):
+            return "keep"
+        return "brake" if self._brake(join) else "keep"
+
     def _walk(self, join: JoinState, goal: np.ndarray, timings: dict[str, float]) -> str:
         """Plan, optimise and time the segment from ``join`` toward ``goal``."""
         start = time.perf_counter()
-        planner, opt = self.planner, self.options
-        planner.reroot(join.q[:2])
-        planner.set_target(goal)
-        way = planner.plan(opt.plan_budget if planner.reached else opt.search_budget)
+        polyline, action = self._way(join, goal)
         timings["plan"] = time.perf_counter() - start
-        if planner.reached:
-            self._search_since = None
-        else:
-            if self._search_since is None:
-                self._search_since = join.t
-            if join.t - self._search_since < opt.search_time:
-                return "search"
-        polyline = way.waypoints
+        if polyline is None:
+            return action
         if len(polyline) < 2 or np.linalg.norm(polyline[-1] - polyline[0]) < 1e-3:
             return "stay" if join.at_rest else ("brake" if self._brake(join) else "keep")
         start = time.perf_counter()
@@ -442,7 +475,7 @@ class InteractiveLocomotion:
         result = self.optimizer.optimize(join.q, polyline, moving)
         timings["optimize"] = time.perf_counter() - start
         if result is None or len(result.path) < 2:
-            return "brake" if self._brake(join) else "keep"
+            return self._cannot_start(join, goal)
         start = time.perf_counter()
         try:
             trajectory = path_to_trajectory(
@@ -454,12 +487,12 @@ class InteractiveLocomotion:
             )
         except TrajectoryError as exc:
             timings["trajectory"] = time.perf_counter() - start
-            log.debug("no trajectory from %.3f m/s (%s): braking", join.speed, exc)
-            return "brake" if self._brake(join) else "keep"
+            log.debug("no trajectory from %.3f m/s (%s)", join.speed, exc)
+            return self._cannot_start(join, goal)
         timings["trajectory"] = time.perf_counter() - start
         self.timeline.add(join.t, trajectory, result.path)
         self.segment = result.path
-        return "walk" if planner.reached else "walk (nearest)"
+        return action
 
     def _iteration(self, t: float, stopping: bool) -> IterationRecord:
         """One iteration at play time ``t`` (see the module docstring)."""
