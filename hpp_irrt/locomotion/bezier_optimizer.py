@@ -53,6 +53,9 @@ class BezierOptimizerOptions:
         max_start_angle: at rest, a way more than this off the heading (rad) starts with a
             turn in place.
         min_segment: polyline segments shorter than this (m) are merged.
+        min_turn_length: a last segment shorter than this (m) that needs a turn in place of
+            more than 60° is not walked (the character stops short rather than turning
+            round for a few centimetres).
     """
 
     max_curvature: float | None = 2.5
@@ -60,6 +63,7 @@ class BezierOptimizerOptions:
     group: int = 2
     max_start_angle: float = float(np.radians(45.0))
     min_segment: float = 0.02
+    min_turn_length: float = 0.25
 
 
 @dataclass
@@ -212,10 +216,15 @@ class BezierOptimizer:
                 continue
             if moving and i == 0:
                 return None
+            chord = W[i + 1] - q[:2]
+            short = np.linalg.norm(chord) < opt.min_turn_length and i + 1 == len(W) - 1
+            if short and np.dot(_unit(chord), q[2:4]) < 0.5:
+                break
             straight, q = self._straight(q, W[i + 1])
             parts += straight
             result.turns += len(straight) - 1
             result.straight += 1
             i += 1
-        result.path = Path(self.problem.space, local_paths=BezierPaths.concatenate(parts))
+        if parts:
+            result.path = Path(self.problem.space, local_paths=BezierPaths.concatenate(parts))
         return result

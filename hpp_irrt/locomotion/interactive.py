@@ -112,11 +112,15 @@ class InteractiveOptions:
             iteration may take before its frames are needed (≥ ``period``).
         plan_budget: seconds of tree growth per iteration (once the tree reaches the goal).
         search_budget: seconds of tree growth per iteration while the goal is not reached.
+        plan_steps, search_steps: the same budgets in planner steps, on a virtual clock (so
+            that a scripted session does not depend on the machine's load).
         search_time: session time (s) the tree searches for a way to a new goal before the
             character walks to the node nearest to it (the goal may be unreachable); in the
             meantime it goes on with what it was doing.
         path_horizon: metres of way optimised and timed per iteration.
-        goal_tolerance: a standing character closer than this to the goal (m) stays.
+        goal_tolerance: a standing character closer than this to the goal (m) stays, one
+            walking to within it goes on, and a goal that moves less than this (a hand's
+            tremor) does not move the character's goal.
         join_speed: below this forward speed (m/s) a walking character is not joined
             (the join moves to where it stands).
         silence_timeout: s without a device sample after which the character stops.
@@ -133,9 +137,11 @@ class InteractiveOptions:
     horizon: float = 0.4
     plan_budget: float = 0.006
     search_budget: float = 0.015
+    plan_steps: int = 2
+    search_steps: int = 4
     search_time: float = 1.5
     path_horizon: float = 2.0
-    goal_tolerance: float = 0.03
+    goal_tolerance: float = 0.04
     join_speed: float = 0.05
     silence_timeout: float = 1.0
     max_jump: float = 2.0
@@ -435,7 +441,11 @@ class InteractiveLocomotion:
         planner, opt = self.planner, self.options
         planner.reroot(start)
         planner.set_target(goal)
-        path = planner.plan(opt.plan_budget if planner.reached else opt.search_budget)
+        reached = planner.reached
+        if opt.realtime:
+            path = planner.plan(opt.plan_budget if reached else opt.search_budget)
+        else:  # a virtual clock: budgets in steps, so that a session is reproducible
+            path = planner.plan(np.inf, opt.plan_steps if reached else opt.search_steps)
         if planner.reached:
             self._search_since = None
             return self.way.set(path.waypoints), "walk"
@@ -453,6 +463,14 @@ class InteractiveLocomotion:
         piece = self.timeline.pieces[join.piece]
         end = piece.trajectory(np.array([piece.trajectory.duration]))[0, :2]
         return bool(np.linalg.norm(end - goal) < np.linalg.norm(join.q[:2] - goal) - 0.05)
+
+    def _arriving(self, join: JoinState, goal: np.ndarray) -> bool:
+        """Whether the trajectory being walked ends at the goal (within the tolerance)."""
+        if join.piece < 0:
+            return False
+        piece = self.timeline.pieces[join.piece]
+        end = piece.trajectory(np.array([piece.trajectory.duration]))[0, :2]
+        return bool(np.linalg.norm(end - goal) <= self.options.goal_tolerance)
 
     def _cannot_start(self, join: JoinState, goal: np.ndarray) -> str:
         """The new segment cannot start from the join: go on with the trajectory being
@@ -509,11 +527,16 @@ class InteractiveLocomotion:
         if goal is None:
             action = "brake" if self._brake(join) else ("stand" if join.at_rest else "keep")
         else:
+            tolerance = self.options.goal_tolerance
+            if self.goal is not None and np.linalg.norm(goal - self.goal) <= tolerance:
+                goal = self.goal  # a goal jittering within the tolerance does not move
             before = self.goal if self.goal is not None else goal
-            self.feed.update(t, goal, before, bool(np.linalg.norm(goal - before) > 1e-6))
+            self.feed.update(t, goal, before, bool(np.linalg.norm(goal - before) > 0.0))
             self.goal = goal
-            if join.at_rest and np.linalg.norm(goal - join.q[:2]) <= self.options.goal_tolerance:
+            if np.linalg.norm(goal - join.q[:2]) <= tolerance and join.at_rest:
                 action = "stand"
+            elif self._arriving(join, goal):
+                action = "keep"
             else:
                 action = self._walk(join, goal, timings)
         start = time.perf_counter()
@@ -535,12 +558,13 @@ class InteractiveLocomotion:
         return record
 
     def _standing(self) -> bool:
-        state = self.animator.state
-        return (
-            self.time >= self.timeline.motion_end
-            and not state.moving
-            and state.phi_stop is not None
-            and state.phase >= state.phi_stop
+        """Whether the last block of frames stands still: no root motion, both feet on the
+        floor, the gait phase stopped (the settling is over)."""
+        if not self.blocks or self.time < self.timeline.motion_end:
+            return False
+        last = self.blocks[-1]
+        return bool(
+            not np.abs(last.controls).any() and last.contacts.all() and np.ptp(last.phase) == 0
         )
 
     # -- the session ---------------------------------------------------------------------------

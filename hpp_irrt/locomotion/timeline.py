@@ -68,10 +68,14 @@ class RootTimeline:
     """The session's root motion (see the module docstring), starting at rest at ``pose0``
     ``(x, y, θ)``."""
 
-    def __init__(self, pose0: np.ndarray) -> None:
+    def __init__(self, pose0: np.ndarray, keep_history: bool = True) -> None:
         self.pose0 = np.asarray(pose0, dtype=float).copy()
         self.pieces: list[TimelinePiece] = []
         self._dropped = 0
+        #: ``(piece, until)``: each pruned piece and the session time it held until (the
+        #: played root motion, for re-checking it; kept if ``keep_history``)
+        self.history: list[tuple[TimelinePiece, float]] = []
+        self.keep_history = keep_history
         #: samples already evaluated, by time (µs): the animator reads every frame several
         #: times (look-ahead, joins); a trajectory added at ``t`` forgets those from ``t``
         self._cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -154,6 +158,16 @@ class RootTimeline:
         rest = np.all(np.abs(controls) <= REST_SPEED, axis=1)
         return rest | ((v >= min_speed) & (np.abs(lateral) <= 1e-3 * np.maximum(v, 1e-9)))
 
+    def played(self, until: float) -> list[tuple[TimelinePiece, float, float]]:
+        """Every piece with the interval ``[from, to)`` of session time it held, up to
+        ``until`` (pruned pieces included if ``keep_history``)."""
+        spans = [(p, p.start, end) for p, end in self.history]
+        for i, p in enumerate(self.pieces):
+            end = self.pieces[i + 1].start if i + 1 < len(self.pieces) else until
+            if p.start < until:
+                spans.append((p, p.start, min(end, until)))
+        return spans
+
     def add(self, start: float, trajectory: RootTrajectory, path: object = None) -> TimelinePiece:
         """Let ``trajectory`` take over at session time ``start`` (dropping any trajectory
         that would start later); its heading is shifted to continue the timeline's."""
@@ -171,7 +185,9 @@ class RootTimeline:
     def prune(self, before: float) -> None:
         """Forget the trajectories that are over before session time ``before``."""
         while len(self.pieces) > 1 and self.pieces[1].start <= before:
-            self.pieces.pop(0)
+            piece = self.pieces.pop(0)
+            if self.keep_history:
+                self.history.append((piece, self.pieces[0].start))
             self._dropped += 1
         cut = int(np.rint(before * 1e6))
         self._cache = {k: v for k, v in self._cache.items() if k >= cut}
