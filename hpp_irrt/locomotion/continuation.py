@@ -116,6 +116,7 @@ class IncrementalAnimator:
         self.dt = 1.0 / self.fps
         self.lookahead = int(np.ceil(lookahead * self.fps))
         self.context_frames = int(np.ceil(context * self.fps))
+        self.smoothing_frames = int(np.ceil(0.4 * self.fps))
         _, _, self.stand_period, _ = controller.standing()
         self.state = GaitState()
 
@@ -171,13 +172,17 @@ class IncrementalAnimator:
                 if 0 <= i < len(plan.anchors[f]):
                     plan.anchors[f][i] = anchor
         human = ctrl.human
-        _, foot_pos = foot_targets(plan, frames, human.foot)
-        r_pel, t_pel = pelvis_poses(body_w, frames.pelvis)
+        # the pelvis-height limit is smoothed over a quarter of a second: frames farther
+        # ahead than the smoothing reaches do not change it
+        near = slice(0, min(len(times_w), m + n + self.smoothing_frames))
+        near_frames, near_plan = _slice_frames(frames, near), _slice_plan(plan, near)
+        _, foot_pos = foot_targets(near_plan, near_frames, human.foot)
+        r_pel, t_pel = pelvis_poses(body_w[near], near_frames.pelvis)
         bound = pelvis_height_bound(
-            human, r_pel, t_pel, foot_pos, ctrl.options.reach_margin, plan.stance
+            human, r_pel, t_pel, foot_pos, ctrl.options.reach_margin, near_plan.stance
         )
         z = limit_pelvis_height(t_pel[:, 2], bound, dt)
-        frames.pelvis[:, 2] += z - t_pel[:, 2]
+        frames.pelvis[near, 2] += z - t_pel[:, 2]
         new = slice(m, m + n)
         result = synthesize(
             human,

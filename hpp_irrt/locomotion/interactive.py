@@ -91,13 +91,14 @@ log = logging.getLogger(__name__)
 
 def live_animate_options() -> AnimateOptions:
     """The PATH_TO_TRAJ settings of live segments: TOPPRA grid points every 5 cm (a segment
-    is timed at every iteration), blends at most 0.25 m on each side of a corner."""
+    is timed at every iteration), blends at most 0.25 m on each side of a corner, certified
+    by samples 5 mm of robot motion apart checked with a 2.5 mm margin."""
     return AnimateOptions(
         trajectory=TrajectoryOptions(
             grid_spacing=0.05,
             piece_gridpoints=6,
             min_gridpoints=20,
-            path=RootPathOptions(blend=BlendOptions(radius=0.25)),
+            path=RootPathOptions(blend=BlendOptions(radius=0.25, check_step=0.005)),
         )
     )
 
@@ -140,7 +141,7 @@ class InteractiveOptions:
     plan_steps: int = 2
     search_steps: int = 4
     search_time: float = 1.5
-    path_horizon: float = 2.0
+    path_horizon: float = 3.0
     goal_tolerance: float = 0.04
     join_speed: float = 0.05
     silence_timeout: float = 1.0
@@ -185,6 +186,7 @@ class IterationRecord:
     latency: float
     timings: dict[str, float]
     nodes: int = 0
+    cpu: float = 0.0  # the thread's CPU time (s): the latency without waiting for a core
 
 
 class _GoalFeed:
@@ -238,7 +240,7 @@ class InteractiveLocomotion:
     def __init__(
         self,
         problem: Problem,
-        device: Device,
+        device: Device | str,
         *,
         seed: int = 0,
         options: InteractiveOptions | None = None,
@@ -246,17 +248,20 @@ class InteractiveLocomotion:
         human: HumanModel | None = None,
         start: np.ndarray | None = None,
         view: Any = None,
+        **device_options: Any,
     ) -> None:
         self.options = options if options is not None else InteractiveOptions()
         self.problem = problem
         q0 = problem.q_start if start is None else problem.check_query(start, "start")
         self.position = position_problem(problem, self.options.position_resolution)
         self.position.check_query(q0[:2], "start position")
+        if isinstance(device, str):
+            device = make_target_device(device, self.position, seed, q0=q0[:2], **device_options)
         if device.nq != 2:
             raise ConfigurationError(
                 f"the interactive locomotion planner needs a device giving positions (x, y); "
-                f"device {device.name!r} gives configurations of {device.nq} values (make it "
-                "with make_target_device(kind, session.position) or the position problem)"
+                f"device {device.name!r} gives configurations of {device.nq} values (give its "
+                "kind, or make it with make_target_device(kind, position_problem(problem)))"
             )
         self.device = device
         self.seed = seed
@@ -472,6 +477,21 @@ class InteractiveLocomotion:
         end = piece.trajectory(np.array([piece.trajectory.duration]))[0, :2]
         return bool(np.linalg.norm(end - goal) <= self.options.goal_tolerance)
 
+    def _ahead(self, join: JoinState, goal: np.ndarray) -> bool:
+        """Whether the trajectory being walked was planned to this goal and still leads far
+        enough ahead for the next iteration to join it at speed (then nothing is planned
+        again): its remaining length covers a period of walking and the braking distance."""
+        if join.piece < 0:
+            return False
+        piece = self.timeline.pieces[join.piece]
+        if piece.goal is None or not np.array_equal(piece.goal, goal):
+            return False
+        s = piece.trajectory.path_parameter(np.array([join.tau, piece.trajectory.duration]))
+        v = max(join.speed, 0.0)
+        decel = self.limits.forward_acceleration * self.options.animate.trajectory.safety
+        needed = v * self.options.period + 1.2 * v * v / (2 * decel) + 0.1
+        return bool(s[1] - s[0] >= needed)
+
     def _cannot_start(self, join: JoinState, goal: np.ndarray) -> str:
         """The new segment cannot start from the join: go on with the trajectory being
         walked if it brings the character nearer to the goal, else brake."""
@@ -508,13 +528,13 @@ class InteractiveLocomotion:
             log.debug("no trajectory from %.3f m/s (%s)", join.speed, exc)
             return self._cannot_start(join, goal)
         timings["trajectory"] = time.perf_counter() - start
-        self.timeline.add(join.t, trajectory, result.path)
+        self.timeline.add(join.t, trajectory, result.path, goal)
         self.segment = result.path
         return action
 
     def _iteration(self, t: float, stopping: bool) -> IterationRecord:
         """One iteration at play time ``t`` (see the module docstring)."""
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.thread_time()
         timings: dict[str, float] = {}
         if not stopping:
             self._read_target(t)
@@ -535,7 +555,7 @@ class InteractiveLocomotion:
             self.goal = goal
             if np.linalg.norm(goal - join.q[:2]) <= tolerance and join.at_rest:
                 action = "stand"
-            elif self._arriving(join, goal):
+            elif self._arriving(join, goal) or self._ahead(join, goal):
                 action = "keep"
             else:
                 action = self._walk(join, goal, timings)
@@ -551,6 +571,7 @@ class InteractiveLocomotion:
             time.perf_counter() - t0,
             timings,
             len(self.planner.trees[0]) if self.planner.trees else 0,
+            time.thread_time() - cpu0,
         )
         self.iterations.append(record)
         if self.view is not None:
@@ -669,9 +690,9 @@ class InteractiveLocomotion:
             human=self.human,
         )
 
-    def latencies(self) -> np.ndarray:
-        """Wall time (s) of each iteration."""
-        return np.array([r.latency for r in self.iterations])
+    def latencies(self, cpu: bool = False) -> np.ndarray:
+        """Wall time (s) of each iteration (its thread's CPU time with ``cpu``)."""
+        return np.array([r.cpu if cpu else r.latency for r in self.iterations])
 
     def record(self) -> dict[str, Any]:
         """The self-describing record of the session (JSON-ready): settings, targets, the
@@ -732,6 +753,7 @@ class InteractiveLocomotion:
                     "join": r.join,
                     "action": r.action,
                     "latency": r.latency,
+                    "cpu": r.cpu,
                     "nodes": r.nodes,
                     **{f"{k}_time": v for k, v in r.timings.items()},
                 }
@@ -751,6 +773,33 @@ class InteractiveLocomotion:
         from .live_view import save_session_html
 
         return save_session_html(self, path, autoplay=autoplay)
+
+
+def make_target_device(
+    kind: str, position: Problem, seed: int = 0, dexterity: str = "medium", **options: Any
+) -> Device:
+    """A device moving the target in the position problem ``position``: ``"simulated"`` is
+    a :class:`~hpp_irrt.devices.target_user.TargetUser` touring the scene (seeded; options:
+    ``tour=`` :class:`~hpp_irrt.devices.target_user.TourOptions`, ``start=``); the other
+    kinds are :func:`~hpp_irrt.devices.make_device`'s, on the position space, rate devices
+    moving the target at walking pace (1.2 m/s at full deflection) from ``q0``."""
+    from ..devices import make_device
+    from ..devices.gamepad_device import GamepadOptions
+    from ..devices.notebook_device import NotebookOptions
+    from ..devices.spacemouse_device import SpaceMouseOptions
+    from ..devices.target_user import TargetUser
+
+    if kind == "simulated":
+        options.pop("q0", None)
+        return TargetUser.tour(position, seed, options.pop("tour", None), **options)
+    speeds = (1.2, 1.2, 1.2, 1.0, 1.0, 1.0)
+    defaults = {"keyboard": NotebookOptions, "gamepad": GamepadOptions}
+    if kind in ("keyboard", "gamepad", "spacemouse") and "options" not in options:
+        cls = defaults.get(kind, SpaceMouseOptions)
+        options["options"] = cls(speeds=speeds)
+    if kind not in ("keyboard", "gamepad", "spacemouse"):
+        options.pop("q0", None)
+    return make_device(kind, position, dexterity, seed, **options)
 
 
 def _plain(value: Any) -> Any:

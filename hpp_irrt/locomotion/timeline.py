@@ -36,6 +36,8 @@ class TimelinePiece:
     trajectory: RootTrajectory
     theta_offset: float
     path: object = None
+    #: what the trajectory walks to (the interactive planner's goal), if anything
+    goal: np.ndarray | None = None
 
     @property
     def end(self) -> float:
@@ -168,7 +170,13 @@ class RootTimeline:
                 spans.append((p, p.start, min(end, until)))
         return spans
 
-    def add(self, start: float, trajectory: RootTrajectory, path: object = None) -> TimelinePiece:
+    def add(
+        self,
+        start: float,
+        trajectory: RootTrajectory,
+        path: object = None,
+        goal: np.ndarray | None = None,
+    ) -> TimelinePiece:
         """Let ``trajectory`` take over at session time ``start`` (dropping any trajectory
         that would start later); its heading is shifted to continue the timeline's."""
         while self.pieces and self.pieces[-1].start >= start:
@@ -178,7 +186,7 @@ class RootTimeline:
         self._cache = {k: v for k, v in self._cache.items() if k < cut}
         theta0 = float(trajectory(np.array([0.0]))[0, 2])
         offset = 2 * np.pi * np.round((before - theta0) / (2 * np.pi))
-        piece = TimelinePiece(float(start), trajectory, float(offset), path)
+        piece = TimelinePiece(float(start), trajectory, float(offset), path, goal)
         self.pieces.append(piece)
         return piece
 
