@@ -10,6 +10,7 @@ from nbclient import NotebookClient
 EXPECTED = {
     "01_silencer_disassembly": ("solved True", "collisions: 0", "same tree: True"),
     "02_character_locomotion": ("solved True", "s of walking", "kB"),
+    "03_interactive_locomotion": ("m walked", "collisions: 0", "kB"),
 }
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("*.ipynb"))

@@ -333,6 +333,56 @@ class InteractiveLocomotion:
         """Make a running :meth:`run` bring the character to rest and return (any thread)."""
         self._stop.set()
 
+    # -- in the background (notebooks) ----------------------------------------------------------
+    def start(self, duration: float, settle: bool = True) -> None:
+        """:meth:`run` in a background thread: returns at once, so that the kernel stays
+        free for the widget's events; :meth:`stop` ends it, :meth:`wait` joins it."""
+        if self.running:
+            raise HppIrrtError("the session is already running: stop() or wait() first")
+        self._result = None
+        self._error: BaseException | None = None
+
+        def target() -> None:
+            try:
+                self._result = self.run(duration, settle)
+            except BaseException as exc:  # noqa: BLE001 - handed to wait()
+                self._error = exc
+
+        self._thread = threading.Thread(target=target, name="hpp-irrt-locomotion", daemon=True)
+        self._thread.start()
+
+    @property
+    def running(self) -> bool:
+        thread = getattr(self, "_thread", None)
+        return thread is not None and thread.is_alive()
+
+    def wait(self, timeout: float | None = None) -> InteractiveResult:
+        """Wait for a session started by :meth:`start`; its result (or its error raised).
+        Interrupting the wait (Ctrl-C, the kernel's ■) stops the session too."""
+        thread = getattr(self, "_thread", None)
+        if thread is None:
+            raise HppIrrtError("no session was started in the background: call start() first")
+        try:
+            thread.join(timeout)
+        except KeyboardInterrupt:
+            self.stop()
+            thread.join()
+        if self._error is not None:
+            raise self._error
+        if self._result is None:
+            raise HppIrrtError(f"the session is still running after {timeout} s")
+        return self._result
+
+    def status(self) -> str:
+        """One line: session time, distance walked, iterations, last action, target."""
+        last = self.iterations[-1].action if self.iterations else "-"
+        target = "-" if self.resolved is None else np.round(self.resolved.target, 2).tolist()
+        return (
+            f"{'running' if self.running else 'stopped'}: {self.time:.1f} s, "
+            f"{self.distance:.1f} m walked, {len(self.iterations)} iterations, last {last}, "
+            f"target {target}"
+        )
+
     # -- the user's target -------------------------------------------------------------------
     def _read_target(self, t: float) -> None:
         """Read the device at play time ``t``; update the target (faults: module docstring)."""
