@@ -11,12 +11,14 @@ from .extension import Extension
 from .irrt import IRRT, IRRTOptions
 from .rrt import RRT, RRTOptions
 from .rrt_connect import RRTConnect, RRTConnectOptions
+from .target_irrt import TargetIRRT, TargetIRRTOptions
 
 PLANNERS: dict[str, type[Planner]] = {
     "rrt": RRT,
     "rrtconnect": RRTConnect,
     "irrt": IRRT,
     "birrt": BiIRRT,
+    "target-irrt": TargetIRRT,
 }
 
 __all__ = [
@@ -33,4 +35,6 @@ __all__ = [
     "RRTConnectOptions",
     "RRTOptions",
     "Solution",
+    "TargetIRRT",
+    "TargetIRRTOptions",
 ]

@@ -131,11 +131,11 @@ def keyboard_notebook(directory: Path) -> Path:
     return directory / NOTEBOOK.name
 
 
-def cell_index(text: str) -> int:
-    """The first code cell of notebook 01 containing ``text``."""
+def cell_index(text: str, notebook: Path = NOTEBOOK) -> int:
+    """The first code cell of notebook 01 (or ``notebook``) containing ``text``."""
     import nbformat
 
-    cells = nbformat.read(NOTEBOOK, as_version=4).cells
+    cells = nbformat.read(notebook, as_version=4).cells
     return next(i for i, c in enumerate(cells) if c.cell_type == "code" and text in c.source)
 
 
@@ -152,10 +152,10 @@ def chromium_page() -> Iterator:
             browser.close()
 
 
-def open_notebook(page, jupyter: Jupyter) -> None:
-    """Open the notebook and wait for its kernel (accepting the notebook's kernel when a
-    slow start makes JupyterLab ask for one)."""
-    page.goto(f"{jupyter.url}/lab/tree/{NOTEBOOK.name}?token={jupyter.token}")
+def open_notebook(page, jupyter: Jupyter, notebook: Path = NOTEBOOK) -> None:
+    """Open the notebook (01 by default) and wait for its kernel (accepting the notebook's
+    kernel when a slow start makes JupyterLab ask for one)."""
+    page.goto(f"{jupyter.url}/lab/tree/{notebook.name}?token={jupyter.token}")
     page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=120_000)
     idle = page.locator(".jp-Notebook-ExecutionIndicator[data-status='idle']")
     ask = page.locator(".jp-Dialog", has_text="Select Kernel")
@@ -167,13 +167,14 @@ def open_notebook(page, jupyter: Jupyter) -> None:
     idle.wait_for(timeout=1000)
 
 
-def run_code_cells(page, first: int, last: int) -> None:
-    """Run each code cell from index ``first`` through ``last``: select it, Shift+Enter,
-    wait until it ran (the meshcat iframe may take the keyboard focus meanwhile)."""
+def run_code_cells(page, first: int, last: int, notebook: Path = NOTEBOOK) -> None:
+    """Run each code cell from index ``first`` through ``last`` of notebook 01 (or
+    ``notebook``): select it, Shift+Enter, wait until it ran (the meshcat iframe may take
+    the keyboard focus meanwhile)."""
     import nbformat
     from playwright.sync_api import expect
 
-    cells = nbformat.read(NOTEBOOK, as_version=4).cells
+    cells = nbformat.read(notebook, as_version=4).cells
     for i in range(first, last + 1):
         if cells[i].cell_type != "code":
             continue
