@@ -27,6 +27,16 @@ def _edges_valid(planner: TargetIRRT) -> bool:
     return bool(planner.validation.validate(paths).valid.all())
 
 
+def _reach(planner: TargetIRRT, target, rounds: int = 200):
+    """Plan toward ``target``, 4 steps a call, until it is reached; the last path."""
+    planner.set_target(target)
+    for _ in range(rounds):
+        path = planner.plan(np.inf, max_steps=4)
+        if planner.reached:
+            break
+    return path
+
+
 def _dense_free(problem, path) -> bool:
     exact = CollisionChecker(problem.space, problem.geometry_model, 0.0, 1)
     return not exact.collisions(path.sample(0.005)).any()
@@ -45,11 +55,7 @@ def test_goal_less_queries_are_accepted_and_registered(flat):
 def test_reaches_a_target_across_the_flat_over_iterations(flat):
     problem, query = flat
     planner = TargetIRRT(problem, seed=1, query=query)
-    planner.set_target(STUDY)
-    for _ in range(200):
-        path = planner.plan(np.inf, max_steps=4)
-        if planner.reached:
-            break
+    path = _reach(planner, STUDY)
     assert planner.reached
     assert np.allclose(path.waypoints[0], problem.q_start)
     assert np.allclose(path.waypoints[-1], STUDY)
@@ -74,11 +80,7 @@ def test_a_moved_target_relabels_the_tree_and_is_joined_from_its_neighbours(flat
 def test_reroot_keeps_the_tree_and_its_edges_valid(flat):
     problem, query = flat
     planner = TargetIRRT(problem, seed=3, query=query)
-    planner.set_target(STUDY)
-    for _ in range(200):
-        path = planner.plan(np.inf, max_steps=4)
-        if planner.reached:
-            break
+    path = _reach(planner, STUDY)
     n = len(planner.trees[0])
     new_root = path.eval(1.3)
     assert planner.reroot(new_root)
