@@ -10,11 +10,12 @@ makes only the next frames, from what the frames already made leave behind
   while the root moves; at rest the gait runs on at the standing sample until both feet
   have stepped next to the body (:meth:`LocomotionController.stop_phase`), then stops —
   the character stands, in double support, until the root moves again;
-- **stance feet** — every footstep anchor that a frame made has used (a stance, or the
-  landing spot of a swing) is frozen: later frames use the same anchor whatever new
-  trajectory comes, so a stance foot never slides and a swing lands where it was aimed;
-  the anchors of later stances come from the root motion at their mid-stance time, looked
-  up ``lookahead`` seconds ahead (provisional until frozen);
+- **stance feet** — the anchor of every stance that has begun is frozen: later frames use
+  it whatever new trajectory comes, so a stance foot never slides; the anchors of later
+  stances come from the root motion at their mid-stance time, looked up ``lookahead``
+  seconds ahead, and stay provisional until the foot lands: a swing in progress whose
+  landing spot a new trajectory moved bends toward the new spot from where the foot is
+  (:meth:`IncrementalAnimator._continue_swing`), without a jump;
 - **pelvis height** — the stance legs' reach limit is smoothed over ``context`` seconds of
   frames already made plus the new and look-ahead frames, so the smoothing has no seam;
 - **legs** — the inverse kinematics starts from the last frame's configuration, and the
@@ -42,6 +43,7 @@ from .synthesis import (
     pelvis_height_bound,
     pelvis_poses,
     plan_footsteps,
+    smoothstep,
     synthesize,
 )
 
@@ -70,6 +72,9 @@ class GaitState:
     q: np.ndarray | None = None
     anchors: list[dict[int, np.ndarray]] = field(default_factory=lambda: [{}, {}])
     context: dict[str, np.ndarray] = field(default_factory=dict)
+    #: per foot in swing at the last frame: (stance it left, its anchor-space position
+    #: there, the swing profile m(τ) there, the landing anchor it was heading for)
+    swings: list[tuple | None] = field(default_factory=lambda: [None, None])
 
 
 @dataclass
@@ -143,6 +148,32 @@ class IncrementalAnimator:
             last = period[k]
         return phase, stop
 
+    def _continue_swing(self, plan: FootPlan, f: int, first: int) -> None:
+        """A swing in progress when the last block ended goes on from where the foot is.
+
+        Its landing anchor is provisional (it follows the root motion, which a new
+        trajectory may change); where it moved, the anchor of the stance the foot left is
+        replaced (for this swing only: that stance is over) by the one that puts the foot,
+        on the new landing anchor's profile, where it was at the last frame — the swing
+        then bends toward the new landing spot without a jump. Late in the swing
+        (``m(τ) > 0.8``) the landing spot is kept instead."""
+        swing = self.state.swings[f]
+        if swing is None or plan.stance[first, f] or int(plan.index[first, f]) != swing[0]:
+            return
+        left, where, shape, target = swing
+        i = left + 1 - int(plan.first[f])
+        if not 0 <= i < len(plan.anchors[f]):
+            return
+        landing = plan.anchors[f][i]
+        if np.allclose(landing, target, atol=1e-6):
+            return
+        if shape > 0.8:
+            plan.anchors[f][i] = target
+            return
+        start = (where - landing * shape) / (1.0 - shape)
+        plan.anchors[f][left - int(plan.first[f])] = start
+        self.state.anchors[f][left] = start
+
     def advance(self, motion: RootMotion, n: int) -> FrameBlock:
         """The next ``n`` frames of ``motion`` (and the state moved past them)."""
         ctrl, state, dt = self.controller, self.state, self.dt
@@ -171,6 +202,7 @@ class IncrementalAnimator:
                 i = number - plan.first[f]
                 if 0 <= i < len(plan.anchors[f]):
                     plan.anchors[f][i] = anchor
+            self._continue_swing(plan, f, m)
         human = ctrl.human
         # the pelvis-height limit is smoothed over a quarter of a second: frames farther
         # ahead than the smoothing reaches do not change it
@@ -202,12 +234,17 @@ class IncrementalAnimator:
         number = plan.index[new]
         anchors = np.stack([plan.anchor(f, number[:, f]) for f in range(2)], axis=1)  # (n, 2, 3)
         for f in range(2):
-            used = int((number[:, f] + (~stance[:, f])).max())
+            last = int(number[-1, f])  # the stance in progress, or the one the swing left
             frozen = state.anchors[f]
-            for s in range(int(plan.first[f]), used + 1):
+            for s in range(int(plan.first[f]), last + 1):
                 frozen.setdefault(s, plan.anchor(f, s).copy())
-            for s in [s for s in frozen if s < used - 4]:
+            for s in [s for s in frozen if s < last - 4]:
                 del frozen[s]
+            state.swings[f] = None
+            if not stance[-1, f]:
+                shape = float(smoothstep(np.array(plan.progress[m + n - 1, f])))
+                a0, a1 = plan.anchor(f, last), plan.anchor(f, last + 1)
+                state.swings[f] = (last, a0 + (a1 - a0) * shape, shape, a1.copy())
         keep = slice(max(0, m + n - self.context_frames), m + n)
         state.context = {
             "times": times_w[keep],

@@ -94,17 +94,18 @@ class Way:
         if V is None or np.linalg.norm(goal - V[-1]) > self.repair_distance:
             return None
         start, goal = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
-        inner = V[1:-1]
+        rest = V[1:]  # the vertices ahead, the old goal last
         # the start: the goal if it sees it, else the farthest of the next few vertices
-        ahead = np.vstack([inner[: self.lookahead], goal[None]])
+        ahead = np.vstack([rest[: self.lookahead], goal[None]])
         ok = self._valid(np.repeat(start[None], len(ahead), 0), ahead)
         if ok[-1]:
             self.vertices = np.vstack([start, goal])
             return self.vertices
-        if not ok.any():
+        if not ok[:-1].any():
             return None
-        first = int(np.flatnonzero(ok)[-1])
-        inner = inner[first:]
+        inner = rest[int(np.flatnonzero(ok[:-1])[-1]) :]
+        if np.linalg.norm(inner[-1] - goal) <= 1e-9:
+            inner = inner[:-1]
         # the goal: from the vertex before the last if it sees it, else from the last
         if len(inner) >= 2 and self._valid(inner[-2], goal)[0]:
             inner = inner[:-1]

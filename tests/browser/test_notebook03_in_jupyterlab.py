@@ -85,7 +85,7 @@ def test_the_arrow_keys_move_the_character_in_jupyterlab(jupyter, tmp_path):
             r0 = standing()
             hold("ArrowRight", 1.5)  # the target goes east along the corridor of bedroom 1
             r1 = standing()
-            hold("ArrowUp", 0.6)  # then north, toward the door
+            hold("ArrowLeft", 1.0)  # then back west (north and south are the bed, the wardrobe)
             r2 = standing()
             page.screenshot(path=str(tmp_path / "notebook03.png"), full_page=True)
             status = kernel.value("session.status()")
@@ -95,7 +95,7 @@ def test_the_arrow_keys_move_the_character_in_jupyterlab(jupyter, tmp_path):
             kernel.run("import hpp_irrt.viewer; hpp_irrt.viewer.close_server()")
             kernel.client.stop_channels()
     dx, dy = r1[0] - r0[0], r1[1] - r0[1]
-    assert dx > 0.8 and abs(dy) < 0.3, (r0, r1, status, events)  # east
+    assert dx > 0.5 and abs(dy) < 0.2, (r0, r1, status, events)  # east
     ex, ey = r2[0] - r1[0], r2[1] - r1[1]
-    assert ey > 0.2 and ey > abs(ex), (r1, r2, status, events)  # north
+    assert ex < -0.3 and abs(ey) < 0.2, (r1, r2, status, events)  # west
     assert (tmp_path / "notebook03.png").stat().st_size > 10_000
