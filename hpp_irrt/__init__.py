@@ -53,6 +53,7 @@ _LOCOMOTION = {
     "animate": "animate",
     "path_to_trajectory": "path_to_trajectory",
     "load_gait_library": "load_or_build",
+    "InteractiveLocomotion": "InteractiveLocomotion",
 }
 
 

@@ -6,6 +6,14 @@ Typical use::
     from hpp_irrt.locomotion import animate
     anim = animate(path)          # Path, (N, 4) planar configurations or (N, 3) (x, y, θ)
     anim.save_html("walk.html")
+
+The interactive planner (Algorithm 3: the character follows a target the user moves)::
+
+    from hpp_irrt.locomotion import InteractiveLocomotion
+    from hpp_irrt.locomotion.semi_interactive import walking_problem
+    session = InteractiveLocomotion(walking_problem("apartment"), "simulated", seed=0)
+    session.run(60.0)
+    session.save_html("live.html")
 """
 
 from __future__ import annotations
@@ -29,6 +37,7 @@ from .gait_library import (
 )
 from .gait_model import GaitModelParameters, ProceduralGait
 from .human import HumanModel
+from .interactive import InteractiveLocomotion, InteractiveOptions
 from .metrics import StanceSlip, stance_slip
 from .pipeline import AnimateOptions, animate
 from .root_path import RootPathOptions
@@ -47,6 +56,8 @@ __all__ = [
     "GaitSampleSource",
     "HumanModel",
     "HumanModelError",
+    "InteractiveLocomotion",
+    "InteractiveOptions",
     "LocomotionController",
     "LocomotionError",
     "LocomotionLimits",
