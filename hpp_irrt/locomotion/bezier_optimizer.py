@@ -11,7 +11,10 @@ the last segment's direction) — and cubic Bézier curves are laid between them
 (:class:`~hpp_irrt.steering.bezier.BezierSteering`, forward only, curvature-bounded, heading
 = tangent), greedily: from the current configuration, the farthest waypoint joined by a
 curve — arriving along the bisector, or else along the chord — that is within the
-curvature bound and collision free for the character's box
+curvature bound and collision free for the character's box (first checked, all candidates
+in one call, for the enclosing cylinder at the position problem's coarser resolution: a
+curve clear for the cylinder is clear for the box; the box's own validation is run only
+where none is)
 (validated by the problem's path validation, a few candidates per batched call) is the
 next one. Where no curve works from a waypoint, the character stops there, turns in place
 toward the next waypoint and walks the straight segment — free for the box at any heading,
@@ -154,6 +157,22 @@ class BezierOptimizer:
         parts.append(line)
         return parts, b
 
+    def cylinder_free(self, curves: BezierPaths) -> np.ndarray:
+        """Which curves keep the enclosing cylinder clear of obstacles (then the box is
+        clear at every heading): positions every ``resolution`` of the position problem
+        along each curve (its control polygon bounds its length), checked with that
+        problem's certified margin — one batched call, a few times fewer checks than the
+        box's validation at its finer resolution."""
+        position = self.position
+        polygon = np.linalg.norm(np.diff(curves.P, axis=1), axis=-1).sum(axis=1)
+        counts = np.maximum(2, np.ceil(polygon / position.resolution).astype(int) + 1)
+        edge = np.repeat(np.arange(len(curves)), counts)
+        start = np.repeat(np.cumsum(counts) - counts, counts)
+        u = (np.arange(edge.size) - start) / (counts[edge] - 1)
+        xy = curves.eval(edge, u * curves.length[edge])[:, :2]
+        hits = position.checker.collisions(xy)
+        return ~np.bincount(edge, weights=hits, minlength=len(curves)).astype(bool)
+
     def taut(self, W: np.ndarray) -> np.ndarray:
         """``W`` with the waypoints that a valid straight segment can skip removed (from
         each waypoint, the farthest one joined; ``group`` candidates per batched call)."""
@@ -201,6 +220,12 @@ class BezierOptimizer:
             order = np.flatnonzero(feasible)
             order = order[np.argsort(order % ks.size, kind="stable")]  # farthest first
             chosen = None
+            if order.size:
+                clear = self.cylinder_free(curves.take(order))
+                result.validated += order.size
+                if clear.any():
+                    chosen = int(order[np.argmax(clear)])
+                    order = order[:0]
             for a in range(0, order.size, opt.group):
                 group = order[a : a + opt.group]
                 valid = self.problem.path_validation.validate(curves.take(group)).valid
