@@ -11,6 +11,7 @@ from .extension import Extension
 from .irrt import IRRT, IRRTOptions
 from .rrt import RRT, RRTOptions
 from .rrt_connect import RRTConnect, RRTConnectOptions
+from .target_irrt import TargetIRRT, TargetIRRTOptions
 
 #: Planners a user guides (sessions, replays): by name, and by the type of their options.
 INTERACTIVE_PLANNERS: dict[str, type[Planner]] = {"irrt": IRRT, "birrt": BiIRRT}
@@ -26,6 +27,7 @@ PLANNERS: dict[str, type[Planner]] = {
     "rrtconnect": RRTConnect,
     "irrt": IRRT,
     "birrt": BiIRRT,
+    "target-irrt": TargetIRRT,
 }
 
 __all__ = [
@@ -44,4 +46,6 @@ __all__ = [
     "RRTConnectOptions",
     "RRTOptions",
     "Solution",
+    "TargetIRRT",
+    "TargetIRRTOptions",
 ]
