@@ -149,13 +149,15 @@ def test_the_problem_file_gone_is_said(user_problem, tmp_path):
 
 def test_fingerprint_differences_name_each_field():
     easy = problem_fingerprint(load_problem("easy"))
-    other = problem_fingerprint(load_problem("easy", resolution=0.005, extend_step=0.1))
+    other = problem_fingerprint(
+        load_problem("easy", resolution=0.005, extend_step=0.1, validation="discretized")
+    )
     assert fingerprint_differences(easy, easy) == []
     assert fingerprint_differences(easy, other) == [
         "extend_step: recorded 0.2, given 0.1",
         "resolution: recorded 0.01, given 0.005",
-        f"security_margin: recorded {easy['security_margin']!r}, "
-        f"given {other['security_margin']!r}",
+        f"security_margin: recorded 0.0, given {other['security_margin']!r}",
+        "validation: recorded 'continuous', given 'discretized'",
     ]
 
 

@@ -16,6 +16,8 @@ import logging
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from .animation import Animation
 from .controller import ControllerOptions, LocomotionController
 from .errors import RootPathError
@@ -23,6 +25,7 @@ from .gait_library import GaitLibrary, load_or_build
 from .human import HumanModel
 from .root_path import (
     RootPathOptions,
+    SampledCurve,
     check_root_path,
     refuse_collisions,
     robot_radius,
@@ -55,14 +58,23 @@ def check_trajectory(
     step = options.blend.check_step
     times, _ = samples_by_displacement(trajectory, trajectory.duration, step, robot_radius(problem))
     nq = problem.space.nq
-    configurations = trajectory(times)[:, :2] if nq == 2 else trajectory.configurations(times)
+
+    def configure(t: np.ndarray) -> np.ndarray:
+        return trajectory(t)[:, :2] if nq == 2 else trajectory.configurations(t)
+
+    configurations = configure(times)
     if configurations.shape[1] != nq:
         raise RootPathError(
             f"root trajectory configurations have nq {configurations.shape[1]}, the problem's "
             f"space {nq}"
         )
     refuse_collisions(
-        problem, configurations, step, lambda i: f"root trajectory at t = {times[i]:.3f} s"
+        problem,
+        configurations,
+        step,
+        lambda i: f"root trajectory at t = {times[i]:.3f} s",
+        SampledCurve(configure, trajectory, robot_radius(problem)),
+        times,
     )
 
 

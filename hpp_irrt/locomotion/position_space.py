@@ -124,6 +124,9 @@ def position_problem(
             description=f"the position (x, y) of {problem.name}'s character, enclosing cylinder",
             resolution=resolution,
             extend_step=problem.extend_step,
+            # certified by its margin ½·resolution (20 mm at 4 cm): the way keeps that much
+            # room around the cylinder, which the box's Bézier curves use to turn
+            validation="discretized",
         )
     except ConfigurationError as exc:
         raise ConfigurationError(

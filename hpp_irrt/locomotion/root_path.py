@@ -326,14 +326,14 @@ def as_root_path(
 
 
 def sample_collisions(problem: Problem, configurations: np.ndarray, step: float) -> np.ndarray:
-    """Which samples of a curve are not collision free (boolean per row).
+    """Which samples of a curve fail the quick certificate (boolean per row).
 
-    The one place where the walked root curve is checked against the scene (to be replaced
-    by the problem's margin-free certified validation of local paths). Samples are at most
-    ``step`` of robot-point displacement apart (:func:`point_displacements`), so each pose
-    between two samples is within ``step/2`` of one of them: checking them with a security
-    margin of ``step/2`` (1 mm at the default 2 mm) — instead of the problem's margin, tied to
-    its edge resolution — certifies the whole curve collision free. One batched call.
+    Samples are at most ``step`` of robot-point displacement apart
+    (:func:`point_displacements`), so each pose between two samples is within ``step/2`` of
+    one of them: samples that pass with a security margin of ``step/2`` (1 mm at the default
+    2 mm) certify the whole curve collision free. A flagged sample is not necessarily in
+    collision — it may only be closer than ``step/2``: :func:`first_collision` refines
+    around it. One batched call.
     """
     checker = CollisionChecker(
         problem.space, problem.geometry_model, 0.5 * step, problem.checker.n_threads
@@ -341,10 +341,83 @@ def sample_collisions(problem: Problem, configurations: np.ndarray, step: float)
     return checker.collisions(np.atleast_2d(configurations))
 
 
-def first_collision(problem: Problem, configurations: np.ndarray, step: float) -> int | None:
-    """Index of the first sample that :func:`sample_collisions` flags, or ``None``."""
-    bad = np.flatnonzero(sample_collisions(problem, configurations, step))
-    return int(bad[0]) if bad.size else None
+#: levels of refinement around a sample closer than the margin, and the factor by which the
+#: sampling step shrinks at each (2 mm → 0.25 mm → 31 µm → 4 µm → 0.5 µm)
+REFINE_LEVELS = 4
+REFINE_FACTOR = 8
+
+
+@dataclass(frozen=True)
+class SampledCurve:
+    """A curve that :func:`first_collision` can re-sample more densely: its configurations
+    and its ``(x, y, θ)`` / ``(x, y)`` coordinates at parameters ``u`` (any increasing
+    parameter: time, arc length), and the robot's radius about its root (for
+    :func:`point_displacements`)."""
+
+    configurations: Callable[[np.ndarray], np.ndarray]
+    coordinates: Callable[[np.ndarray], np.ndarray]
+    radius: float
+
+
+def first_collision(
+    problem: Problem,
+    configurations: np.ndarray,
+    step: float,
+    curve: SampledCurve | None = None,
+    params: np.ndarray | None = None,
+) -> int | None:
+    """Index of the first sample of a curve near which the curve is not certified collision
+    free (margin-free), or ``None``.
+
+    ``configurations`` sample the curve at most ``step`` of robot-point displacement apart
+    (at parameters ``params`` of ``curve``). Samples that pass with margin ``step/2``
+    certify their neighbourhood; a flagged sample in collision without a margin is a
+    collision. Otherwise (closer than ``step/2``, not touching), given the ``curve``, the
+    part between its two neighbours is sampled ``REFINE_FACTOR`` times more densely and
+    certified the same way, down ``REFINE_LEVELS`` levels (below that it counts as a
+    contact: conservative); without the curve a flagged sample counts as a collision. A
+    curve the planner's continuous validation certified may pass within a fraction of a
+    millimetre of an obstacle: the refinement accepts it without shrinking the free space.
+    """
+    Q = np.atleast_2d(configurations)
+    threads = problem.checker.n_threads
+    checker = CollisionChecker(problem.space, problem.geometry_model, 0.0, threads)
+    if curve is None or params is None:
+        flagged = np.flatnonzero(checker.collisions(Q, margin=0.5 * step))
+        return int(flagged[0]) if flagged.size else None
+    u = np.asarray(params, dtype=float)
+    return _first_uncertified(checker, Q, u, step, curve, REFINE_LEVELS)
+
+
+def _first_uncertified(
+    checker: CollisionChecker,
+    Q: np.ndarray,
+    u: np.ndarray,
+    step: float,
+    curve: SampledCurve,
+    levels: int,
+) -> int | None:
+    flagged = np.flatnonzero(checker.collisions(Q, margin=0.5 * step))
+    if flagged.size == 0:
+        return None
+    touching = flagged[checker.collisions(Q[flagged], margin=0.0)]
+    for i in flagged:
+        if touching.size and i >= touching[0]:
+            return int(touching[0])
+        if levels == 0:
+            return int(i)
+        lo, hi = u[max(i - 1, 0)], u[min(i + 1, len(u) - 1)]
+        fine = step / REFINE_FACTOR
+        sigma, _ = samples_by_displacement(
+            lambda s, lo=lo: curve.coordinates(lo + s), hi - lo, fine, curve.radius
+        )
+        sub = lo + sigma
+        if (
+            _first_uncertified(checker, curve.configurations(sub), sub, fine, curve, levels - 1)
+            is not None
+        ):
+            return int(i)
+    return None
 
 
 def collision_detail(problem: Problem, q: np.ndarray, step: float) -> str:
@@ -355,8 +428,9 @@ def collision_detail(problem: Problem, q: np.ndarray, step: float) -> str:
         return "; ".join(f"{a} collides with {b}" for a, b in pairs[:3])
     c = checker.clearance(q)
     return (
-        f"{c.robot_geometry} is {c.distance * 1000:.2f} mm from {c.obstacle_geometry}, within "
-        f"the {0.5 * step * 1000:.1f} mm check margin"
+        f"{c.robot_geometry} is {c.distance * 1000:.3f} mm from {c.obstacle_geometry}: too "
+        f"close to certify the curve near it (checked down to "
+        f"{0.5 * step / REFINE_FACTOR**REFINE_LEVELS * 1e6:.1f} µm)"
     )
 
 
@@ -623,11 +697,16 @@ def build_root_curve(
 
 
 def refuse_collisions(
-    problem: Problem, configurations: np.ndarray, step: float, where: Callable[[int], str]
+    problem: Problem,
+    configurations: np.ndarray,
+    step: float,
+    where: Callable[[int], str],
+    curve: SampledCurve | None = None,
+    params: np.ndarray | None = None,
 ) -> None:
     """Raise :class:`RootPathError` at the first of ``configurations`` (samples of a curve,
     see :func:`first_collision`) that is not collision free; ``where(i)`` names sample ``i``."""
-    bad = first_collision(problem, configurations, step)
+    bad = first_collision(problem, configurations, step, curve, params)
     if bad is not None:
         q = configurations[bad]
         raise RootPathError(
@@ -657,11 +736,25 @@ def check_root_path(
     knots, index = _distinct_knots(path)
     segments = SpanBatch(PathSpan.spans(path, knots, None))
     rows, sigma = batch_samples(segments, step, robot_radius(problem))
+    lengths = segments.lengths
+
+    def row_sigma(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        # u = row + σ / length: one increasing parameter over the segments end to end
+        row = np.clip(np.floor(u).astype(int), 0, len(lengths) - 1)
+        return row, np.clip(u - row, 0.0, 1.0) * lengths[row]
+
+    curve = SampledCurve(
+        lambda u: segments.configurations(*row_sigma(u)),
+        lambda u: segments.coordinates(*row_sigma(u)),
+        robot_radius(problem),
+    )
     refuse_collisions(
         problem,
         segments.configurations(rows, sigma),
         step,
         lambda i: f"root path between waypoints {index[rows[i]]} and {index[rows[i] + 1]} (of {n})",
+        curve,
+        rows + sigma / lengths[rows],
     )
 
 

@@ -102,8 +102,14 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
         time.sleep(2.0)
         blocked = status_of(widget)
         page.keyboard.up("KeyA")
+        # once the cell has ended (4 s) the kernel takes the held messages: the widget
+        # says so at its next acknowledgement (waited for: a loaded machine is slow)
+        deadline = time.monotonic() + 20.0
         time.sleep(3.0)
         unblocked = status_of(widget)
+        while "Python ✓" not in unblocked and time.monotonic() < deadline:
+            time.sleep(0.5)
+            unblocked = status_of(widget)
 
         latency = kernel.value("device.input_latency()")
         panel = page.locator(".widget-html", has_text="user activity").first

@@ -100,3 +100,49 @@ def test_arrays_are_checked_in_the_problems_space(apartment):
     check_root_path(apartment.reference, apartment)  # the proof of solvability is free
     with pytest.raises(RootPathError, match="nq 4, got 2"):
         check_root_path(apartment.reference[:, :2], apartment)
+
+
+# -- certifying a walked curve that grazes an obstacle --------------------------------------
+
+
+def _approach(problem, gap: float) -> float:
+    """How far the cylinder of apartment_2d moves west from its start until ``gap`` (m)
+    of clearance is left to the outer wall (bisection on Coal's distance)."""
+    lo, hi = 0.0, 0.4
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        q = problem.q_start - np.array([mid, 0.0])
+        inside = problem.checker.collisions(q[None], margin=0.0)[0]
+        if not inside and problem.checker.clearance(q).distance > gap:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@pytest.mark.parametrize("gap", [3e-4, 2e-5])
+def test_a_curve_closer_than_the_check_margin_is_certified_by_refining(gap):
+    """A curve that ends ``gap`` from a wall (less than the 1 mm margin of the quick check):
+    with the curve to re-sample, the samples near the wall are refined and it is accepted;
+    without it they count as collisions. A curve 1 mm into the wall is refused, at its
+    first sample that touches."""
+    from hpp_irrt.locomotion.root_path import SampledCurve, first_collision
+
+    problem = load_problem("apartment_2d")
+    step = 0.002
+    length = _approach(problem, gap)
+
+    def configurations(u):
+        return problem.q_start[None] - np.outer(u, [1.0, 0.0])
+
+    curve = SampledCurve(configurations, configurations, 0.0)
+    u = np.linspace(0.0, length, int(np.ceil(length / step)) + 1)
+    assert first_collision(problem, configurations(u), step) is not None  # quick check only
+    assert first_collision(problem, configurations(u), step, curve, u) is None
+
+    deeper = np.linspace(0.0, length + gap + 0.001, int(np.ceil(length / step)) + 2)
+    bad = first_collision(problem, configurations(deeper), step, curve, deeper)
+    assert bad is not None
+    touching = problem.checker.collisions(configurations(deeper), margin=0.0)
+    first_touch = int(np.flatnonzero(touching)[0])
+    assert first_touch - 1 <= bad <= first_touch
