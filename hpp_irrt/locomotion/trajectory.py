@@ -39,6 +39,7 @@ speed: brake first). Between grid points the path acceleration ``s̈`` is consta
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import time
 from dataclasses import dataclass, field
@@ -455,6 +456,20 @@ def start_path_speed(path: SectionPath, speed: float) -> float:
     return speed / forward
 
 
+@contextlib.contextmanager
+def _quiet_toppra():
+    """TOPPRA's own warnings off for one call: it logs each retry of a numerically hard
+    forward pass (dozens per interactive session); the failures that matter come back as
+    a :class:`TrajectoryError`, which the callers handle or report."""
+    logger = logging.getLogger("toppra")
+    level = logger.level
+    logger.setLevel(max(level, logging.ERROR))
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
+
+
 def _time_section(
     path: SectionPath,
     limits: LocomotionLimits,
@@ -480,7 +495,8 @@ def _time_section(
                 f"{start_speed * top / sd0:.3f} m/s under {scaled}"
             )
         sd0 = min(sd0, (1.0 - 1e-3) * top)  # TOPPRA's forward pass fails at the very edge
-    _, sd, _ = instance.compute_parameterization(sd0, 0.0)
+    with _quiet_toppra():
+        _, sd, _ = instance.compute_parameterization(sd0, 0.0)
     if sd is None or not np.isfinite(sd).all():
         start = f" from {start_speed:.3f} m/s" if sd0 > 0 else ""
         raise TrajectoryError(
