@@ -162,9 +162,21 @@ def open_notebook(page, jupyter: Jupyter, notebook: Path = NOTEBOOK) -> None:
     deadline = time.monotonic() + 120
     while not idle.count() and time.monotonic() < deadline:
         if ask.count():
-            ask.get_by_role("button", name="Select", exact=True).click()
+            accept_kernel(ask)
         time.sleep(0.2)
     idle.wait_for(timeout=1000)
+
+
+def accept_kernel(dialog) -> None:
+    """Accept the notebook's kernel in JupyterLab's "Select Kernel" dialog (it may close by
+    itself meanwhile, when the kernel comes up: then there is nothing to click)."""
+    from playwright.sync_api import Error
+
+    try:
+        dialog.get_by_role("button", name="Select", exact=True).click(timeout=5_000)
+    except Error:
+        if dialog.count():
+            raise
 
 
 def run_code_cells(page, first: int, last: int, notebook: Path = NOTEBOOK) -> None:
@@ -183,7 +195,7 @@ def run_code_cells(page, first: int, last: int, notebook: Path = NOTEBOOK) -> No
             dialogs = page.locator(".jp-Dialog")
             ask = page.locator(".jp-Dialog", has_text="Select Kernel")
             if ask.count():  # a slow kernel start under load: accept the notebook's kernel
-                ask.get_by_role("button", name="Select", exact=True).click()
+                accept_kernel(ask)
                 time.sleep(0.5)
             elif dialogs.count():
                 raise AssertionError(f"JupyterLab shows a dialog: {dialogs.all_inner_texts()}")

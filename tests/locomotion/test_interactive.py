@@ -117,14 +117,16 @@ def test_whole_body_motion_is_continuous_across_iterations(session60, human):
     session, _ = session60
     Q = np.vstack([b.configurations for b in session.blocks])
     bounds = np.cumsum([len(b.times) for b in session.blocks])[:-1] - 1  # last frame of a block
-    steps = np.array(
-        [np.abs(pin.difference(human.model, Q[k], Q[k + 1])).max() for k in range(len(Q) - 1)]
-    )
-    inside = np.setdiff1d(np.arange(len(Q) - 1), bounds)
-    # no jump at an iteration boundary: steps there are like the steps inside blocks (the
-    # gait's own fastest moments — a swing knee — fall on a boundary now and then)
-    assert steps[bounds].max() <= 1.25 * steps[inside].max()
-    assert steps[bounds].mean() <= 1.5 * steps[inside].mean()
+    velocity = np.array([pin.difference(human.model, Q[k], Q[k + 1]) for k in range(len(Q) - 1)])
+    steps = np.abs(velocity).max(axis=1)
+    # no jump at an iteration boundary: a jump shows as a spike of every joint's change of
+    # velocity on the frames around the boundary; there it is like inside the blocks (a
+    # swing knee starting from rest is the gait's fastest moment, wherever it falls)
+    change = np.abs(np.diff(velocity, axis=0)).max(axis=1)  # at frame k + 1
+    around = np.unique(np.clip(np.concatenate([bounds - 1, bounds]), 0, change.size - 1))
+    inside = np.setdiff1d(np.arange(change.size), around)
+    assert change[around].max() <= 1.25 * change[inside].max()
+    assert change[around].mean() <= 1.5 * change[inside].mean()
     assert steps.max() < 0.5  # 15 rad/s: no joint snaps
     # the root: speed within the gait limits, and its change from frame to frame bounded by
     # the acceleration limits, across boundaries too
