@@ -170,13 +170,22 @@ def open_notebook(page, jupyter: Jupyter, notebook: Path = NOTEBOOK) -> None:
 def accept_kernel(dialog) -> None:
     """Accept the notebook's kernel in JupyterLab's "Select Kernel" dialog (it may close by
     itself meanwhile, when the kernel comes up: then there is nothing to click)."""
+    buttons = dialog.locator(".jp-Dialog-footer button")
+    labels = [t.strip() for t in buttons.all_inner_texts()]
+    accept = next((b for b in labels if b in ("Select", "Select Kernel", "Use Kernel")), None)
+    if accept is None and labels:
+        accept = labels[-1]  # JupyterLab puts the accepting button last
+    if accept is None:
+        return  # closed meanwhile
     from playwright.sync_api import Error
 
     try:
-        dialog.get_by_role("button", name="Select", exact=True).click(timeout=5_000)
-    except Error:
+        buttons.filter(has_text=accept).first.click(timeout=5_000)
+    except Error as exc:
         if dialog.count():
-            raise
+            raise AssertionError(
+                f"cannot accept the kernel dialog {dialog.all_inner_texts()} (buttons {labels})"
+            ) from exc
 
 
 def run_code_cells(page, first: int, last: int, notebook: Path = NOTEBOOK) -> None:
