@@ -655,6 +655,12 @@ class RunResult:
     host: str
     extra: str = "{}"  # JSON: device statistics of IRRT runs, peer specifics
     commit: str = ""  # hpp-irrt commit of the campaign session that ran it ("" : not recorded)
+    # what the planner effectively checked (:mod:`hpp_irrt.bench.fairness`; "" / None: not
+    # recorded): its edge validation, resolution, security margin (m) and whether certified
+    validation: str = ""
+    resolution: float | None = None
+    security_margin: float | None = None
+    certified: bool | None = None
     path: list[list[float]] = field(default_factory=list, repr=False)
     path_before_shortcut: list[list[float]] = field(default_factory=list, repr=False)
 

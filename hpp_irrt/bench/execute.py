@@ -28,8 +28,9 @@ from typing import Any
 import numpy as np
 
 from ..records import RunResult
+from . import fairness
 from .peers import hpp_peer
-from .recheck import Verdict, recheck
+from .recheck import Verdict, _problem, recheck
 from .spec import RunSpec
 
 log = logging.getLogger(__name__)
@@ -113,7 +114,6 @@ def _length(spec: RunSpec, waypoints) -> float | None:
     if not waypoints:
         return None
     from ..steering.path import Path as CPath
-    from .recheck import _problem
 
     problem, _ = _problem(spec.problem.name, spec.problem.parameters)
     return CPath(problem.space, np.asarray(waypoints, dtype=float)).length
@@ -177,6 +177,12 @@ def execute_run(spec_data: dict[str, Any], options_data: dict[str, Any] | None =
     except Exception as exc:  # noqa: BLE001 - a bad path must not lose the run
         log.exception("re-check of %s failed", spec.key)
         verdict = Verdict(f"re-check failed: {exc}")
+    try:
+        problem, _ = _problem(spec.problem.name, spec.problem.parameters)
+        checked = fairness.effective(spec.planner.library, problem).columns()
+    except Exception as exc:  # noqa: BLE001 - a problem that does not load: the run says why
+        log.warning("validation of %s not recorded: %s", spec.key, exc)
+        checked = {}
     t = data.get("time")
     checks = data.get("collision_checks")
     extra = dict(data.get("extra") or {})
@@ -213,6 +219,7 @@ def execute_run(spec_data: dict[str, Any], options_data: dict[str, Any] | None =
         wall_time=wall,
         host=socket.gethostname(),
         extra=json.dumps(extra, sort_keys=True),
+        **checked,
         path=waypoints or [],
         path_before_shortcut=(data.get("waypoints_before") or []) if solved else [],
     )

@@ -209,16 +209,16 @@ def _setup_section(results, config, configs, labels) -> list[str]:
         "Pinocchio for hpp-irrt and OMPL (OMPL's validity checker calls "
         "`pinocchio.computeCollisions` on our very models) and by HPP's own URDF loader; "
         "same bounds, start, goal.",
-        "- Same resolution: edges are checked every `resolution` (0.01) of the metric — "
-        "OMPL's motion validator with its translation step set to `resolution` metres and "
-        "its rotation step to `resolution / w` radians (`w` the rotation weight), HPP's "
-        "`DiscretizedCollision` with step `resolution`.",
-        "- Same **security margin** (≈ 0.7 × resolution, 7.1 mm): our checker's collision "
-        "requests and OMPL's carry it (`security_margin` of every `CollisionRequest`); "
-        "pyhpp does not expose HPP's margins, so HPP's robot collision primitives are "
-        "*inflated* by it (slightly stricter at box corners). Our planners' margin makes "
-        "their discretised edges certified (`hpp_irrt/path_validation.py`); the peers' "
-        "edges are only checked at samples.",
+        "- Same resolution and margin, per problem (the table below, read from the rows): "
+        "OMPL's motion validator checks every `resolution` (translation step `resolution` "
+        "metres, rotation step `resolution / w` radians, `w` the rotation weight) with the "
+        "problem's security margin on every `CollisionRequest` of its validity checker; "
+        "HPP's `DiscretizedCollision` checks every `resolution`, and since pyhpp exposes no "
+        "margin HPP's robot collision *primitives* are inflated by it — a mesh cannot be "
+        "inflated, so a robot with a collision mesh runs HPP with no margin. Where our "
+        "validation is continuous (certified, margin 0) the peers run margin-free at the "
+        "same resolution: the same free space, but their edges are checked at samples only "
+        "and are **not certified**.",
         "- Same metric and step: OMPL's compound distance weighs rotation as ours "
         "(`‖Δp‖ + w·θ`, the L1 form of our `√(‖Δp‖² + w²θ²)`), its range is our "
         "`extend_step`; HPP keeps its defaults (steering method, extension).",
@@ -232,6 +232,48 @@ def _setup_section(results, config, configs, labels) -> list[str]:
         "every `resolution / 10` (HPP's paths at samples of its own `Path.eval`).",
         _load_line(results),
         "",
+        *_validation_section(results, configs, labels),
+    ]
+
+
+def _checked(rows: list[RunResult]) -> str:
+    """The validations of ``rows`` (one planner on one problem), e.g. ``continuous,
+    margin 0, certified``; several if the rows differ, "not recorded" for old rows."""
+    seen = []
+    for r in rows:
+        if not r.validation:
+            text = "not recorded"
+        else:
+            margin = r.security_margin or 0.0
+            text = f"{r.validation}, margin {margin:.3g}, " + (
+                "certified" if r.certified else "**not certified**"
+            )
+        if text not in seen:
+            seen.append(text)
+    return "; ".join(seen)
+
+
+def _validation_section(results: list[RunResult], configs, labels) -> list[str]:
+    """Per problem: its resolution, and each planner's validation and effective margin."""
+    rows = []
+    for c in configs:
+        in_config = [r for r in results if r.config == c]
+        resolutions = sorted({r.resolution for r in in_config if r.resolution is not None})
+        cells = []
+        for lb in labels:
+            runs = [r for r in in_config if r.label == lb]
+            cells.append(_checked(runs) if runs else "-")
+        res = ", ".join(f"{x:g}" for x in resolutions) or "not recorded"
+        rows.append([c, res, *cells])
+    return [
+        "### Validation and effective security margin of each planner",
+        "",
+        "From the rows (`validation`, `resolution`, `security_margin`, `certified`): what "
+        "each planner's edge checks kept. *Certified*: accepted edges are collision free "
+        "between their samples too (continuous validation, or samples with a margin of at "
+        "least ½·resolution·κ). Resolution and margins are in the problem's length unit.",
+        "",
+        *_md_table(["configuration", "resolution", *labels], rows),
     ]
 
 

@@ -64,3 +64,6 @@ def test_ompl_run_on_the_same_problem():
     assert_solved_on_the_problem(row)
     assert row["collision_checks"] > 0 and row["nodes"] > 0
     assert row["path_length"] <= row["path_length_before_shortcut"] + 1e-9
+    # easy validates continuously: OMPL runs margin-free at its resolution, not certified
+    checked = (row["validation"], row["resolution"], row["security_margin"], row["certified"])
+    assert checked == ("discretized", 0.01, 0.0, False)
