@@ -81,9 +81,14 @@ def test_verdicts_near_contact_do_not_depend_on_earlier_queries():
             n += int(checker.collisions(q[None, :])[0] != first[k])
         return n
 
-    ours = CollisionChecker(problem.space, problem.geometry_model, margin, n_threads=1)
-    assert changes(ours) == 0
-    cached = CollisionChecker(problem.space, problem.geometry_model, margin, n_threads=1)
+    for broadphase in (False, True):
+        ours = CollisionChecker(
+            problem.space, problem.geometry_model, margin, n_threads=1, broadphase=broadphase
+        )
+        assert changes(ours) == 0
+    cached = CollisionChecker(
+        problem.space, problem.geometry_model, margin, n_threads=1, broadphase=False
+    )
     for request in cached.pool.getGeometryDatas()[0].collisionRequests:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", DeprecationWarning)
@@ -111,12 +116,25 @@ def test_checks_at_another_margin_agree_with_a_checker_of_that_margin(hole):
 def test_broad_phase_pools_honour_the_margin():
     problem = load_problem("silencer")
     Q = problem.space.sample(np.random.default_rng(3), 400)
-    plain = CollisionChecker(problem.space, problem.geometry_model, 0.0)
+    plain = CollisionChecker(problem.space, problem.geometry_model, 0.0, broadphase=False)
     broad = CollisionChecker(problem.space, problem.geometry_model, 0.0, broadphase=True)
     for margin in (0.0, 0.02, 0.1):
         np.testing.assert_array_equal(
             plain.collisions(Q, margin=margin), broad.collisions(Q, margin=margin)
         )
+    # near contact: a margin just above a free configuration's clearance collides, just
+    # below it does not, with the broad phase as without
+    free = Q[~plain.collisions(Q)][:20]
+    clearance = np.array([plain.clearance(q).distance for q in free])
+    for factor, expected in ((1.02, True), (0.98, False)):
+        for q, d in zip(free, clearance, strict=True):
+            assert broad.collisions(q[None], margin=factor * d)[0] == expected
+
+
+def test_broad_phase_is_chosen_by_the_number_of_pairs(hole):
+    silencer = load_problem("silencer")
+    assert len(silencer.geometry_model.collisionPairs) >= 100 and silencer.checker.broadphase
+    assert len(hole.geometry_model.collisionPairs) < 100 and not hole.checker.broadphase
 
 
 def test_colliding_pairs_with_and_without_the_margin(hole):

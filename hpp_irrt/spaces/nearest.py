@@ -49,11 +49,13 @@ class NearestNeighbours:
     Args:
         distance: the distance ranking nodes (``d(node → query)``).
         buffer: nodes searched by brute force before they are indexed in a block.
+        k: embedded neighbours fetched per query and block in a first KD-tree call.
     """
 
-    def __init__(self, distance: Distance, buffer: int = 512) -> None:
+    def __init__(self, distance: Distance, buffer: int = 512, k: int = 4) -> None:
         self.distance = distance
         self.buffer = int(buffer)
+        self.k = int(k)
         self.enabled = distance.embedding(np.zeros((1, distance.space.nq)), False) is not None
         self._blocks: list[_Block] = []
 
@@ -91,11 +93,12 @@ class NearestNeighbours:
         return idx + offset, best[k]
 
     def nearest(self, Q: np.ndarray, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Index of and exact distance to the nearest row of ``nodes`` for each row of ``Q``.
+        """Index of and exact distance to the nearest row of ``nodes`` for each row of ``Q``
+        (ties: the lowest index).
 
-        The buffer's scan and each block's embedded nearest give an upper bound ``U`` per
-        query; every node nearer than ``U`` lies within ``U`` in the embedding, so one ball
-        query per block (all queries at once) returns every remaining candidate."""
+        The buffer's scan gives an upper bound ``U`` per query; each block is then searched
+        by :meth:`_search_block` (embedded ``k``-nearest points, exact distances of those),
+        all queries at once."""
         Q = np.atleast_2d(Q)
         self._refresh(nodes)
         if not self._blocks:
@@ -105,26 +108,48 @@ class NearestNeighbours:
             idx, best = self._scan(Q, nodes[self.indexed :], self.indexed)
         else:
             idx, best = np.zeros(len(Q), dtype=np.int64), np.full(len(Q), np.inf)
-        for block in self._blocks:
-            _, point = block.kd.query(embedded, k=1)
-            owners = block.owner[point]
-            d = self.distance.rows(nodes[owners], Q)
-            better = d < best
-            idx[better], best[better] = owners[better], d[better]
-        for block in self._blocks:
-            balls = block.kd.query_ball_point(embedded, best * (1 + 1e-9) + 1e-12)
-            counts = np.fromiter((len(b) for b in balls), dtype=np.int64, count=len(Q))
-            if not counts.any():
-                continue
-            rows = np.repeat(np.arange(len(Q)), counts)
-            owners = block.owner[np.concatenate([np.asarray(b, dtype=np.int64) for b in balls])]
-            d = self.distance.rows(nodes[owners], Q[rows])
-            order = np.lexsort((owners, d, rows))
-            first = order[np.r_[True, rows[order][1:] != rows[order][:-1]]]
-            better = d[first] < best[rows[first]]
-            r = rows[first][better]
-            idx[r], best[r] = owners[first][better], d[first][better]
+        for block in self._blocks:  # the largest first: its answers bound the others' search
+            self._search_block(block, embedded, Q, nodes, idx, best)
         return idx, best
+
+    def _search_block(
+        self,
+        block: _Block,
+        embedded: np.ndarray,
+        Q: np.ndarray,
+        nodes: np.ndarray,
+        idx: np.ndarray,
+        best: np.ndarray,
+    ) -> None:
+        """Improve ``idx`` / ``best`` (in place) with the nodes of ``block``.
+
+        The ``k`` nearest embedded points of each query get exact distances; a query is
+        settled once its ``k``-th embedded distance is at least its best exact distance
+        (every other point of the block is at least that far in the embedding, so at least
+        that far under the distance); the others ask again with ``k`` four times larger.
+        The embedding is tight near the query, so ``k = 4`` settles almost every query in
+        one KD-tree call (no ball queries, no Python loop over queries); the largest best
+        distance bounds the KD-tree's search (points beyond it cannot be nearer), which
+        makes the blocks after the first nearly free."""
+        points = len(block.owner)
+        todo, k = np.arange(len(Q)), min(self.k, points)
+        while todo.size:
+            bound = best[todo].max() * (1 + 1e-9) + 1e-12  # inf until every query has one
+            e, p = block.kd.query(embedded[todo], k=k, distance_upper_bound=bound)
+            e, p = e.reshape(todo.size, k), p.reshape(todo.size, k)
+            found = np.isfinite(e)  # points beyond the bound are not returned
+            owners = block.owner[np.where(found, p, 0)]
+            d = np.full(e.shape, np.inf)
+            d[found] = self.distance.rows(nodes[owners[found]], Q[todo][np.nonzero(found)[0]])
+            col = np.lexsort((owners, d))[:, 0]  # per query: nearest, ties by index
+            rows = np.arange(todo.size)
+            dd, oo = d[rows, col], owners[rows, col]
+            better = (dd < best[todo]) | ((dd == best[todo]) & (oo < idx[todo]))
+            idx[todo[better]], best[todo[better]] = oo[better], dd[better]
+            if k >= points:
+                return
+            todo = todo[e[:, -1] <= best[todo] * (1 + 1e-9) + 1e-12]
+            k = min(4 * k, points)
 
     def k_nearest(self, q: np.ndarray, k: int, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The ``k`` nearest rows of ``nodes`` to ``q``, nearest first (exact; ties by index)."""

@@ -51,6 +51,11 @@ def history_free(geometry_data: pin.GeometryData, security_margin: float) -> Non
 #: batches smaller than this are checked on one thread
 PARALLEL_MIN = 256
 
+#: with ``broadphase=None`` the checker's pools use Coal's dynamic AABB tree from this many
+#: collision pairs on (measured on batches of random configurations, one thread: 2.0× faster
+#: on the silencer's 280 pairs, 1.3–1.6× slower on the apartment's 41 and the crate's 18)
+BROADPHASE_MIN_PAIRS = 100
+
 
 @dataclass
 class CollisionStats:
@@ -85,7 +90,9 @@ class CollisionChecker:
         security_margin: distance (m) under which two geometries count as colliding.
         n_threads: threads of the batched calls (default: the machine's cores).
         broadphase: use Coal's dynamic AABB tree in batched calls (faster with many
-            obstacles) instead of testing every pair.
+            obstacles) instead of testing every pair; ``None`` (default): from
+            :data:`BROADPHASE_MIN_PAIRS` collision pairs on. Verdicts are the same, margins
+            included.
     """
 
     def __init__(
@@ -94,13 +101,15 @@ class CollisionChecker:
         geometry_model: pin.GeometryModel,
         security_margin: float = 0.0,
         n_threads: int | None = None,
-        broadphase: bool = False,
+        broadphase: bool | None = None,
     ) -> None:
         self.space = space
         self.model = space.model
         self.geometry_model = geometry_model
         self.security_margin = float(security_margin)
         self.n_threads = int(n_threads or os.cpu_count() or 1)
+        if broadphase is None:
+            broadphase = len(geometry_model.collisionPairs) >= BROADPHASE_MIN_PAIRS
         self.broadphase = bool(broadphase)
         self.data = self.model.createData()
         self.geometry_data = geometry_model.createData()
