@@ -1,8 +1,9 @@
 """Random shortcut (Geraerts & Overmars 2007): replace random sub-paths by direct edges.
 
-A greedy pass comes first (``greedy``): from the start, the local paths to every later
-waypoint are validated in one batched call and the farthest valid one is kept, then again
-from there — it removes most of a planner's detours for a few calls. Then each round draws
+A greedy pass comes first (``greedy``): from the start, the local paths to the later
+waypoints are validated in batched calls of ``group``, the farthest first, and the farthest
+valid one is kept, then again from there — it removes most of a planner's detours for a few
+calls. Then each round draws
 ``batch_size`` random pairs of parameters ``s0 < s1`` on the path, joins
 ``q(s0) → q(s1)`` with the steering method (the problem's, or the one given), validates those
 local paths in one batched call, and applies the valid one that shortens the path most. The
@@ -116,7 +117,8 @@ class RandomShortcut:
 
     def greedy(self, path: Path) -> Path:
         """From each kept waypoint, jump to the farthest later waypoint whose local path is
-        valid and shorter than the path between them (batched: one call per jump)."""
+        valid and shorter than the path between them (batched: links tried ``group`` at a
+        time, the farthest first)."""
         waypoints, cumulative = path.waypoints, path.cumulative
         i, pieces = 0, []
         while i < len(waypoints) - 1:
@@ -128,11 +130,16 @@ class RandomShortcut:
                 )
                 along = cumulative[later] - cumulative[i]
                 useful = np.flatnonzero(joined & (links.length < along - self.options.min_gain))
-                if useful.size:
-                    valid = self.validation.validate(links.take(useful)).valid
+                # the farthest first, a group per call: the first group with a valid link
+                # holds the farthest valid one (the nearer links are not checked)
+                group = self.options.group
+                for b in range(useful.size, 0, -group):
+                    tried = useful[max(0, b - group) : b]
+                    valid = self.validation.validate(links.take(tried)).valid
                     if valid.any():
-                        k = int(useful[np.flatnonzero(valid)[-1]])
+                        k = int(tried[np.flatnonzero(valid)[-1]])
                         best = (int(later[k]), links.take(np.array([k])))
+                        break
             if best is None:
                 pieces.append(path.extract(cumulative[i], cumulative[i + 1]))
                 i += 1
