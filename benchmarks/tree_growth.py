@@ -5,7 +5,9 @@ RRT on a problem it cannot solve quickly (default: ``hole`` with a 0.22 m hole f
 rate is measured over windows of iterations and reported at 1 k, 10 k, 20 k, 50 k and 100 k
 nodes, each as a ratio to the rate at 1 k nodes measured in the same run (issue target:
 >= 0.6 at 100 k). The share of time in nearest-neighbour queries and in collision checks
-is printed beside it.
+is printed beside it. Rates are per second of the process's CPU time (``time.process_time``:
+other processes' load on a shared machine changes between the 1 k and the 100 k marks of
+one run, which skews wall-clock ratios); the wall-clock rate and ratio are printed too.
 
     python benchmarks/tree_growth.py [--problem hole] [--param hole_size=0.22]
         [--nodes 100000] [--seed 0]
@@ -37,11 +39,11 @@ def main(argv=None) -> int:
     nearest = Tree.nearest_many
 
     def timed(self, Q):
-        start = time.perf_counter()
+        start = time.process_time()
         try:
             return nearest(self, Q)
         finally:
-            nn_seconds[0] += time.perf_counter() - start
+            nn_seconds[0] += time.process_time() - start
 
     Tree.nearest_many = timed
     planner.start_solve()
@@ -49,7 +51,8 @@ def main(argv=None) -> int:
     rows, window = [], []
     checker = problem.checker.stats
     while marks and len(planner.trees[0]) < args.nodes:
-        t0, it0, nn0, c0 = (
+        t0, w0, it0, nn0, c0 = (
+            time.process_time(),
             time.perf_counter(),
             planner.stats.iterations,
             nn_seconds[0],
@@ -58,21 +61,24 @@ def main(argv=None) -> int:
         planner.step()
         window.append(
             (
-                time.perf_counter() - t0,
+                time.process_time() - t0,
                 planner.stats.iterations - it0,
                 nn_seconds[0] - nn0,
                 checker.seconds - c0,
+                time.perf_counter() - w0,
             )
         )
         if len(planner.trees[0]) >= marks[0]:
             recent = window[-200:]
             seconds = sum(w[0] for w in recent)
+            wall = sum(w[4] for w in recent)
             rows.append(
                 (
                     marks.pop(0),
                     sum(w[1] for w in recent) / seconds,
                     sum(w[2] for w in recent) / seconds,
-                    sum(w[3] for w in recent) / seconds,
+                    sum(w[3] for w in recent) / wall,  # the checker times wall-clock
+                    sum(w[1] for w in recent) / wall,
                 )
             )
             window.clear()
@@ -81,10 +87,13 @@ def main(argv=None) -> int:
     print(f"{args.problem} {args.param}: RRT, seed {args.seed}, rates over the last <= 200 steps")
     print(
         f"{'nodes':>8} {'iterations/s':>13} {'ratio to 1k':>12} {'NN share':>9}"
-        f" {'collision share':>16}"
+        f" {'collision share':>16} {'wall it/s':>10} {'wall ratio':>11}"
     )
-    for nodes, rate, nn, coll in rows:
-        print(f"{nodes:>8} {rate:>13.0f} {rate / base:>12.2f} {nn:>9.0%} {coll:>16.0%}")
+    for nodes, rate, nn, coll, wall in rows:
+        print(
+            f"{nodes:>8} {rate:>13.0f} {rate / base:>12.2f} {nn:>9.0%} {coll:>16.0%}"
+            f" {wall:>10.0f} {wall / rows[0][4]:>11.2f}"
+        )
     return 0
 
 
