@@ -51,8 +51,10 @@ log = logging.getLogger(__name__)
 QUATERNION_TOLERANCE = 1e-3
 
 #: Largest number of configurations processed by one batched Pinocchio call (bigger
-#: batches are split): the replicated models stay small.
-MAX_BATCH = 2048
+#: batches are split): the replicated models stay small. Building a replicated model costs
+#: time quadratic in its copies (measured: 256 copies 17–24 ms, 1024 150–170 ms, 2048
+#: 0.73–0.84 s), paid inside the first solve that needs it; the calls are linear.
+MAX_BATCH = 256
 
 
 @dataclass(frozen=True)

@@ -167,6 +167,10 @@ class ContinuousPathValidation(PathValidation):
         #: margin certifying one base cell (m), and the clearance below which a contact counts
         self.base_margin = certified_margin(self.resolution, kappa)
         self.tolerance = self.base_margin / 2.0**self.options.levels_below
+        # the pool of every margin of the ladder now (3–40 ms on the shipped problems), not
+        # inside the first solve that needs it
+        for k in range(-self.options.levels_below, self.options.levels_above + 1):
+            checker.pool_for(self.margin(k))
 
     def margin(self, level: int) -> float:
         """Security margin (m) of the checks certifying cells of ``level``."""
