@@ -8,8 +8,11 @@ Run ``python scenes/tools/verify.py slot crate ...`` (no argument: every problem
   or R² × SO(2)) so densely that no point of the robot moves more than 1 mm between two
   samples (which also keeps every rotation step under 0.5°), every sample checked with NO
   security margin, and its smallest clearance (where, and between which geometries);
-* whether the reference is also valid with the problem's default *certified* security
-  margin (every sample at least that margin away from the obstacles);
+* whether the reference is also valid with the *certified* security margin of discretized
+  validation, ½·resolution·κ (every sample farther than that margin from the obstacles):
+  the problem's default validation is continuous and margin-free, but a path valid with
+  that margin also validates with ``validation = "discretized"`` (and with peers
+  checking at ``resolution`` with that margin);
 * the ``[guide]``: its smallest clearance and its deepest collision (a guide may graze).
 
 Lengths are in the problem's units: :data:`LENGTH_UNITS` gives the metres per unit of each
@@ -26,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hpp_irrt import CollisionChecker, Path, Problem, load_problem
+from hpp_irrt.validation.discretized import certified_margin
 
 #: metres per length unit of each problem this script verifies
 LENGTH_UNITS = {
@@ -66,7 +70,7 @@ class PathCheck:
     depth: float  # deepest penetration found among colliding samples (>= 0)
     at: int  # index of the sample of smallest clearance
     pair: tuple[str, str]  # the geometries realising it
-    certified: bool  # every sample farther than the default certified margin
+    certified: bool  # every sample farther than the discretized validation's margin
 
 
 def smallest_distance(checker: CollisionChecker, Q: np.ndarray, max_motion: float) -> int:
@@ -106,8 +110,13 @@ def check_path(problem: Problem, waypoints: np.ndarray, max_motion: float) -> Pa
         depth=max(0.0, -distance) if hits.any() else 0.0,
         at=at,
         pair=(nearest.robot_geometry, nearest.obstacle_geometry),
-        certified=bool(not hits.any() and distance > problem.security_margin),
+        certified=bool(not hits.any() and distance > discretized_margin(problem)),
     )
+
+
+def discretized_margin(problem: Problem) -> float:
+    """The certified security margin of discretized validation at the problem's resolution."""
+    return certified_margin(problem.resolution, problem.space.point_speed)
 
 
 def report(name: str) -> str:
@@ -118,7 +127,9 @@ def report(name: str) -> str:
     free = load_problem(name, security_margin=0.0)
     lines = [
         f"{name}: resolution {problem.resolution:g}, extend_step {problem.extend_step:g}, "
-        f"certified margin {problem.security_margin / mm:.2f} mm, "
+        f"margin {problem.security_margin / mm:.2f} mm ({problem.path_validation.kind} "
+        f"validation), discretized validation's certified margin "
+        f"{discretized_margin(problem) / mm:.2f} mm, "
         f"point speed {problem.space.point_speed:.3f}, rotation weight "
         f"{problem.rotation_weight:.4g} (units of {unit:g} m)"
     ]
@@ -140,7 +151,7 @@ def report(name: str) -> str:
             f"  {what}: {len(waypoints)} waypoints, {check.samples} samples, {verdict}, "
             f"min clearance {check.clearance / mm:.1f} mm at sample {check.at} "
             f"({check.pair[0]} - {check.pair[1]}), deepest collision {check.depth / mm:.1f} mm, "
-            f"{'valid' if check.certified else 'NOT valid'} with the certified margin"
+            f"{'valid' if check.certified else 'NOT valid'} with the discretized margin"
         )
     return "\n".join(lines)
 

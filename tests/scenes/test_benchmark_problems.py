@@ -16,7 +16,7 @@ from hpp_irrt import CollisionChecker, load_problem
 class Expected:
     """What a problem file says about itself (lengths in millimetres)."""
 
-    #: the reference keeps more than the default certified margin everywhere
+    #: the reference keeps more than discretized validation's certified margin everywhere
     certified: bool
     #: the guide's deepest collision, margin-free (0: the guide is collision free)
     guide_depth: float
@@ -45,10 +45,10 @@ def test_every_problem_is_verified_by_the_tool(verify):
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_start_and_goal_are_valid(name, verify):
-    problem = load_problem(name)  # refuses a start or goal closer than the certified margin
+    problem = load_problem(name)  # refuses a start or goal in collision
     mm = _mm(verify, name)
     for q in (problem.q_start, problem.q_goal):
-        assert problem.checker.clearance(q).distance > problem.security_margin
+        assert problem.checker.clearance(q).distance > verify.discretized_margin(problem)
         assert problem.checker.clearance(q).distance > mm
 
 
@@ -72,8 +72,11 @@ def test_reference_is_collision_free_margin_free_at_1_mm(name, verify):
     assert not hits.any(), f"{hits.sum()} of {len(Q)} samples collide (first: {np.argmax(hits)})"
     assert problem.space.within_bounds(Q).all()
     if EXPECTED[name].certified:
-        margin_hits = problem.checker.collisions(Q)
-        assert not margin_hits.any(), "closer than the certified margin somewhere"
+        margin = verify.discretized_margin(problem)
+        assert margin > mm  # the margin-free check above is the weaker one
+        certified = CollisionChecker(problem.space, problem.geometry_model, security_margin=margin)
+        margin_hits = certified.collisions(Q)
+        assert not margin_hits.any(), f"closer than the certified margin {margin} somewhere"
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
