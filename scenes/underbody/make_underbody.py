@@ -141,31 +141,68 @@ def build() -> str:
             f"heat_shield_{side}", (-0.22, y0, shield_bottom), (0.20, y1, z0), material="shield"
         )
 
-    # Sills (rocker panels) along both sides of the body.
+    # Sills, rails, the rear cross member, the rear axle and what is ahead of it.
+    chassis(
+        b,
+        floor_x=FLOOR_X,
+        half_width=w,
+        sill=(SILL_BOTTOM, z1),
+        rail_y=RAIL_Y,
+        floor_pan_bottom=z0,
+        ground_top=GROUND_TOP,
+        cross_member_front=SILENCER_BACK - CROSS_MEMBER_GAP,
+        beam_back=SILENCER_FRONT + AXLE_GAP,
+        arm_y=(0.66, 0.74),
+        wheel=(WHEEL_X, WHEEL_RADIUS, WHEEL_WIDTH, WHEEL_INNER_Y),
+    )
+
+    # Rear bumper (beam + skin) and the spare-wheel well's rear wall.
+    b.box_between("rear_bumper", (fx0 - 0.12, -0.85, 0.02), (fx0, 0.85, 0.40), material="bumper")
+    b.box_between("bumper_beam", (fx0, -0.70, 0.04), (fx0 + 0.08, 0.70, z0), material="chassis")
+    return b.to_string()
+
+
+def chassis(
+    b: UrdfBuilder,
+    *,
+    floor_x: tuple[float, float],
+    half_width: float,
+    sill: tuple[float, float],
+    rail_y: tuple[float, float],
+    floor_pan_bottom: float,
+    ground_top: float,
+    cross_member_front: float,
+    beam_back: float,
+    arm_y: tuple[float, float],
+    wheel: tuple[float, float, float, float],
+) -> None:
+    """The car's structure around the silencer (shared by ``underbody_hard``): sills
+    (rocker panels, ``sill`` = bottom and top z) outside ``half_width``, chassis rails at
+    ``|y|`` in ``rail_y`` under the floor pan, the rear cross member behind the silencer
+    (front face at ``cross_member_front``), and ahead of it the rear axle: twist beam (a
+    transverse box from ``beam_back``) and torsion tube, trailing arms at ``|y|`` in
+    ``arm_y``, wheels ``(x, radius, width, inner |y|)`` on the workshop floor with brake
+    drums, coil springs up to the floor pan, the fuel tank and the exhaust tunnel's heat
+    shield up to the front of the floor (``floor_x``)."""
+    z0 = floor_pan_bottom
+    (fx0, fx1), w = floor_x, half_width
     for side, sign in (("left", 1.0), ("right", -1.0)):
         ya, yb = sorted((sign * w, sign * (w + 0.08)))
-        b.box_between(f"sill_{side}", (fx0, ya, SILL_BOTTOM), (fx1, yb, z1), material="body")
-
-    # Chassis rails (longitudinal), under the floor pan.
+        b.box_between(f"sill_{side}", (fx0, ya, sill[0]), (fx1, yb, sill[1]), material="body")
     for side, sign in (("left", 1.0), ("right", -1.0)):
-        ya, yb = sorted((sign * RAIL_Y[0], sign * RAIL_Y[1]))
+        ya, yb = sorted((sign * rail_y[0], sign * rail_y[1]))
         b.box_between(
             f"rail_{side}", (fx0 + 0.05, ya, z0 - 0.10), (fx1 - 0.05, yb, z0), material="chassis"
         )
-
-    # Rear cross member, behind the silencer, hanging from the floor pan.
-    cm_front = SILENCER_BACK - CROSS_MEMBER_GAP
     b.box_between(
         "rear_cross_member",
-        (cm_front - 0.12, -RAIL_Y[1], -0.03),
-        (cm_front, RAIL_Y[1], z0),
+        (cross_member_front - 0.12, -rail_y[1], -0.03),
+        (cross_member_front, rail_y[1], z0),
         material="chassis",
     )
-
-    # Rear axle: twist beam (transverse box) + torsion tube (cylinder under it), trailing
-    # arms to the body, wheels.
-    beam_back = SILENCER_FRONT + AXLE_GAP
     beam_front = beam_back + 0.12
+    wheel_x, wheel_radius, wheel_width, wheel_inner_y = wheel
+    quarter = 1.5707963267948966
     b.box_between(
         "axle_twist_beam", (beam_back, -0.70, -0.04), (beam_front, 0.70, 0.05), material="axle"
     )
@@ -174,31 +211,31 @@ def build() -> str:
         radius=0.035,
         length=1.40,
         xyz=((beam_back + beam_front) / 2.0, 0.0, -0.06),
-        rpy=(1.5707963267948966, 0, 0),
+        rpy=(quarter, 0, 0),
         material="axle",
     )
     for side, sign in (("left", 1.0), ("right", -1.0)):
         b.box_between(
             f"trailing_arm_{side}",
-            (beam_back, min(sign * 0.66, sign * 0.74), -0.04),
-            (0.95, max(sign * 0.66, sign * 0.74), 0.06),
+            (beam_back, min(sign * arm_y[0], sign * arm_y[1]), -0.04),
+            (0.95, max(sign * arm_y[0], sign * arm_y[1]), 0.06),
             material="axle",
         )
-        wheel_z = GROUND_TOP + WHEEL_RADIUS
+        wheel_z = ground_top + wheel_radius
         b.cylinder(
             f"wheel_{side}",
-            radius=WHEEL_RADIUS,
-            length=WHEEL_WIDTH,
-            xyz=(WHEEL_X, sign * (WHEEL_INNER_Y + WHEEL_WIDTH / 2.0), wheel_z),
-            rpy=(1.5707963267948966, 0, 0),
+            radius=wheel_radius,
+            length=wheel_width,
+            xyz=(wheel_x, sign * (wheel_inner_y + wheel_width / 2.0), wheel_z),
+            rpy=(quarter, 0, 0),
             material="rubber",
         )
         b.cylinder(
             f"brake_drum_{side}",
             radius=0.12,
             length=0.06,
-            xyz=(WHEEL_X, sign * (WHEEL_INNER_Y - 0.03), wheel_z),
-            rpy=(1.5707963267948966, 0, 0),
+            xyz=(wheel_x, sign * (wheel_inner_y - 0.03), wheel_z),
+            rpy=(quarter, 0, 0),
             material="axle",
         )
         # Coil spring / damper on the trailing arm, up to the body.
@@ -209,10 +246,11 @@ def build() -> str:
             xyz=(beam_front + 0.10, sign * 0.58, (0.06 + z0) / 2.0),
             material="chassis",
         )
-
-    # Fuel tank and exhaust tunnel ahead of the axle.
     b.box_between(
-        "fuel_tank", (beam_front + 0.25, -0.30, -0.06), (fx1 - 0.05, 0.55, z0), material="tank"
+        "fuel_tank",
+        (beam_front + 0.25, -0.30, -0.06),
+        (fx1 - 0.05, 0.55, z0),
+        material="tank",
     )
     b.box_between(
         "exhaust_tunnel_heat_shield",
@@ -220,11 +258,6 @@ def build() -> str:
         (fx1 - 0.05, -0.34, z0),
         material="shield",
     )
-
-    # Rear bumper (beam + skin) and the spare-wheel well's rear wall.
-    b.box_between("rear_bumper", (fx0 - 0.12, -0.85, 0.02), (fx0, 0.85, 0.40), material="bumper")
-    b.box_between("bumper_beam", (fx0, -0.70, 0.04), (fx0 + 0.08, 0.70, z0), material="chassis")
-    return b.to_string()
 
 
 def main() -> None:
