@@ -5,6 +5,8 @@
 success count and median time per planner. Runs are sequential, in this process, with the
 problem's checker using one thread (the machine is shared: run one calibration at a time).
 ``--margin`` overrides the security margin (0: margin-free, as continuous validation).
+``--paths DIR`` writes each solved path's waypoints to ``DIR/PLANNER_sSEED.npy`` (a start for
+``scenes/tools/references.py --waypoints``).
 """
 
 from __future__ import annotations
@@ -12,6 +14,9 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
+from pathlib import Path
+
+import numpy as np
 
 from hpp_irrt import load_problem, make_planner
 
@@ -31,6 +36,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seeds", default="0:3")
     parser.add_argument("--time-limit", type=float, default=60.0)
     parser.add_argument("--margin", type=float, default=None)
+    parser.add_argument("--paths", type=Path, default=None, help="save solved paths here")
     args = parser.parse_args(argv)
     options = {} if args.margin is None else {"security_margin": args.margin}
     problem = load_problem(args.problem, **options)
@@ -51,6 +57,9 @@ def main(argv: list[str] | None = None) -> None:
             out.flush()
             if solution.solved:
                 times.append(stats.time)
+                if args.paths is not None:
+                    args.paths.mkdir(parents=True, exist_ok=True)
+                    np.save(args.paths / f"{name}_s{seed}.npy", solution.path.waypoints)
         median = f"{statistics.median(times):.2f} s" if times else "-"
         out.write(f"  {name}: solved {len(times)}/{len(runs)}, median time {median}\n")
 
