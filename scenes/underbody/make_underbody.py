@@ -172,6 +172,7 @@ def chassis(
     floor_pan_bottom: float,
     ground_top: float,
     cross_member_front: float,
+    cross_member_bottom: float = -0.03,
     beam_back: float,
     arm_y: tuple[float, float],
     wheel: tuple[float, float, float, float],
@@ -179,11 +180,11 @@ def chassis(
     """The car's structure around the silencer (shared by ``underbody_hard``): sills
     (rocker panels, ``sill`` = bottom and top z) outside ``half_width``, chassis rails at
     ``|y|`` in ``rail_y`` under the floor pan, the rear cross member behind the silencer
-    (front face at ``cross_member_front``), and ahead of it the rear axle: twist beam (a
-    transverse box from ``beam_back``) and torsion tube, trailing arms at ``|y|`` in
-    ``arm_y``, wheels ``(x, radius, width, inner |y|)`` on the workshop floor with brake
-    drums, coil springs up to the floor pan, the fuel tank and the exhaust tunnel's heat
-    shield up to the front of the floor (``floor_x``)."""
+    (front face at ``cross_member_front``, down to ``cross_member_bottom``), and ahead of it
+    the rear axle: twist beam (a transverse box from ``beam_back``) and torsion tube,
+    trailing arms at ``|y|`` in ``arm_y``, wheels ``(x, radius, width, inner |y|)`` on the
+    workshop floor with brake drums, coil springs up to the floor pan, the fuel tank and the
+    exhaust tunnel's heat shield up to the front of the floor (``floor_x``)."""
     z0 = floor_pan_bottom
     (fx0, fx1), w = floor_x, half_width
     for side, sign in (("left", 1.0), ("right", -1.0)):
@@ -196,7 +197,7 @@ def chassis(
         )
     b.box_between(
         "rear_cross_member",
-        (cross_member_front - 0.12, -rail_y[1], -0.03),
+        (cross_member_front - 0.12, -rail_y[1], cross_member_bottom),
         (cross_member_front, rail_y[1], z0),
         material="chassis",
     )
