@@ -31,6 +31,7 @@ EXPECTED = {
     "puzzle_mesh": Expected(certified=True, guide_depth=0.0, guide_clearance=34.9),
     "hole_x100": Expected(certified=True, guide_depth=33.2),
     "silencer_x100": Expected(certified=True, guide_depth=13.2),
+    "silencer_hard": Expected(certified=True, guide_depth=2.7),
 }
 
 
