@@ -114,7 +114,10 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
         latency = kernel.value("device.input_latency()")
         panel = page.locator(".widget-html", has_text="user activity").first
         live = panel.inner_text()  # the session's panel, updated by the kernel
-        page.get_by_role("button", name="Stop").click()
+        stop = page.get_by_role("button", name="Stop")
+        stopped_by_button = stop.is_enabled()  # disabled: the session solved and ended
+        if stopped_by_button:
+            stop.click()
         deadline = time.monotonic() + 60
         while kernel.value("session.running") and time.monotonic() < deadline:
             time.sleep(0.5)
@@ -141,7 +144,8 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
     assert "not reaching Python" in blocked and "Python ✓" in unblocked, (blocked, unblocked)
     termination, device_stats = ended
     # the Stop button ends a running session; one that solved the silencer first has ended
-    assert termination in ("stopped", "solved") and not device_stats["disconnected"]
+    assert termination == "stopped" if stopped_by_button else termination == "solved"
+    assert not device_stats["disconnected"]
     assert in_process  # the planner ran in a process of its own: the kernel stayed free
     assert live.startswith("running") and " steps " in live, live
     assert final.startswith(termination), final
