@@ -117,7 +117,13 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
         stop = page.get_by_role("button", name="Stop")
         stopped_by_button = stop.is_enabled()  # disabled: the session solved and ended
         if stopped_by_button:
-            stop.click()
+            from playwright.sync_api import Error
+
+            try:
+                stop.click(timeout=10_000)
+            except Error:  # it solved meanwhile, which disabled the button
+                stopped_by_button = stop.is_enabled()
+                assert not stopped_by_button
         deadline = time.monotonic() + 60
         while kernel.value("session.running") and time.monotonic() < deadline:
             time.sleep(0.5)
