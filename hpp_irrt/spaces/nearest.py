@@ -83,7 +83,9 @@ class NearestNeighbours:
         k = np.arange(len(Q))
         guess = np.argmin(low, axis=0)
         bound = self.distance.rows(nodes[guess], Q)
-        limit = bound * bound * (1 + 1e-9) + 1e-12
+        # the guess itself always qualifies: far from the origin (a scene hundreds of units
+        # across) the rounded lower bound of a node may exceed its rounded exact distance
+        limit = np.maximum(bound * bound * (1 + 1e-9) + 1e-12, low[guess, k])
         rows, cols = np.nonzero(low <= limit[None, :])
         d = self.distance.rows(nodes[rows], Q[cols])
         order = np.lexsort((rows, d, cols))  # per query: nearest first, ties by index

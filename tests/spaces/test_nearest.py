@@ -60,3 +60,28 @@ def test_planar_space_matches_brute_force():
     brute_idx, brute_dist = _brute(space.metric, nodes, Q)
     np.testing.assert_array_equal(dist, brute_dist)
     np.testing.assert_array_equal(idx, brute_idx)
+
+
+@pytest.mark.parametrize("n", [50, 700])  # the buffer's scan alone, and with blocks
+def test_queries_on_nodes_of_a_scene_hundreds_of_units_across(n):
+    """Queries that are nodes themselves, in the centimetre copy of the silencer (lengths of
+    hundreds): the rounded lower bound of the node may exceed its rounded distance 0 — the
+    node must still be found (a bidirectional IRRT session crashed on it)."""
+    problem = load_problem("silencer_x100")
+    space = problem.space
+    rng = np.random.default_rng(5)
+    nodes = space.sample(rng, n)
+    on = nodes[rng.integers(0, n, 16)]
+    # the same poses turned by 1e-9 rad: |a·b| rounds to 1 − 1 ulp, and 8w²(1 − |a·b|) with
+    # w = 61.5 cm/rad (3e-12) exceeds the exact squared distance (4e-15)
+    tiny = np.zeros((16, space.nv))
+    tiny[:, 3:] = 1e-9 * rng.normal(size=(16, 3))
+    Q = np.concatenate([space.integrates(on, tiny), space.sample(rng, 8)])
+    idx, dist = NearestNeighbours(space.metric, buffer=256).nearest(Q, nodes)
+    brute_idx, brute_dist = _brute(space.metric, nodes, Q)
+    np.testing.assert_allclose(dist, brute_dist, rtol=1e-9, atol=1e-9)
+    assert dist[:16].max() < 1e-6
+    np.testing.assert_array_equal(nodes[idx[:16]], on)
+    for q, node in zip(Q[:16], on, strict=True):  # one query at a time, as a planner asks
+        i, d = NearestNeighbours(space.metric, buffer=256).nearest(q[None], nodes)
+        np.testing.assert_array_equal(nodes[i[0]], node)
