@@ -121,12 +121,19 @@ class Kernel:
 
 
 def keyboard_notebook(directory: Path) -> Path:
-    """A copy of notebook 01 switched to the keyboard device, as a user would."""
+    """A copy of notebook 01 switched to the keyboard device, as a user would, whose
+    session goes on after a solution until Stop."""
     import nbformat
 
     notebook = nbformat.read(NOTEBOOK, as_version=4)
     (choice,) = [c for c in notebook.cells if c.source.startswith('DEVICE = "simulated"')]
     choice.source = choice.source.replace('"simulated"', '"keyboard"', 1)
+    # the planner solves the silencer in seconds now: keep the session running after a
+    # solution, so the keys pressed meanwhile still steer it (the Stop button ends it)
+    (run,) = [c for c in notebook.cells if "session.start(time_limit=90)" in c.source]
+    run.source = run.source.replace(
+        "session.start(time_limit=90)", "session.start(time_limit=90, stop_on_solution=False)"
+    )
     nbformat.write(notebook, directory / NOTEBOOK.name)
     return directory / NOTEBOOK.name
 
