@@ -29,3 +29,39 @@ def test_planar_problem(tmp_path):
     solution = RRTConnect(problem, seed=0).solve(time_limit=60)
     assert solution.solved
     assert_path_collision_free(problem, solution.path.waypoints)
+
+
+@pytest.mark.parametrize("targets", [1, 4])
+def test_connect_goes_toward_the_new_nodes_nearest_to_the_other_tree(hole, targets):
+    """A round's connection validates at most ``connect_targets`` local paths, toward the
+    new nodes of the active tree that are nearest to the other tree."""
+    options = RRTConnect.Options(connect_targets=targets, try_direct=False)
+    planner = RRTConnect(hole, options, seed=2)
+    planner.start_solve()
+    validate = planner.validation.validate
+    calls = []
+
+    def recording(paths):
+        calls.append(paths)
+        return validate(paths)
+
+    planner.validation.validate = recording
+    for _ in range(6):
+        calls.clear()
+        size_b = len(planner.trees[1 - planner._active])
+        before = len(planner.trees[planner._active])
+        if planner.step():
+            break
+        tree_a = planner.trees[1 - planner._active]  # the trees swapped after the step
+        tree_b = planner.trees[planner._active]
+        new = np.arange(before, len(tree_a))
+        if new.size <= targets:
+            continue
+        assert len(calls) == 2  # the extension, then the connection
+        connect = calls[1]
+        assert len(connect) <= targets
+        # the targets are the new nodes nearest to tree b as it was before connecting
+        old_b = tree_b.nodes[:size_b]
+        gaps = np.array([np.min(hole.distance.from_many(old_b, q)) for q in tree_a.nodes[new]])
+        nearest = np.sort(np.argsort(gaps, kind="stable")[:targets])
+        np.testing.assert_allclose(connect.Q1, tree_a.nodes[new[nearest]][: len(connect)])
