@@ -405,20 +405,28 @@ def _key_ratios(results, table, configs, labels, irrt, peers) -> list[str]:
     return out
 
 
+def _depth(run) -> str:
+    """A penetration depth in its problem's unit, with the problem and ÷ its resolution."""
+    ratio = f", {run.recheck_depth / run.resolution:.1f}× resolution" if run.resolution else ""
+    return f"{run.recheck_depth:.3g} ({run.config}{ratio})"
+
+
 def _recheck_section(results, table, configs, labels) -> list[str]:
     out = [
         "## Re-check of the returned paths",
         "",
         "Final paths (after each library's own shortcut / simplifier) re-checked densely "
         "without margin by hpp-irrt's checker: how many are collision free, how many graze "
-        "an obstacle, and the deepest penetration found.",
+        "an obstacle, and the deepest penetration found (in its problem's length unit, "
+        "with the problem and the ratio to its resolution).",
         "",
     ]
     rows = []
     for label in labels:
         runs = [r for r in results if r.label == label and r.solved]
         collides = [r for r in runs if r.recheck == COLLIDES]
-        depth = max([r.recheck_depth for r in collides] or [0.0])
+        # deepest relative to its problem's resolution: problems come in different units
+        deepest = max(collides, key=lambda r: r.recheck_depth / (r.resolution or 1.0), default=None)
         bad = sorted({r.config for r in collides})
         rows.append(
             [
@@ -426,13 +434,11 @@ def _recheck_section(results, table, configs, labels) -> list[str]:
                 str(len(runs)),
                 str(len(runs) - len(collides)),
                 f"{len(collides)} ({100 * len(collides) / len(runs):.0f} %)" if runs else "0",
-                f"{1000 * depth:.2f}" if collides else "-",
+                _depth(deepest) if deepest is not None else "-",
                 ", ".join(bad) or "-",
             ]
         )
-    out += _md_table(
-        ["planner", "paths", "collision free", "collide", "deepest (mm)", "where"], rows
-    )
+    out += _md_table(["planner", "paths", "collision free", "collide", "deepest", "where"], rows)
     other = sorted({r.recheck for r in results if r.solved} - {COLLIDES, "collision free"})
     if other:
         out += [f"Other verdicts: {', '.join(other)}.", ""]
