@@ -1,11 +1,11 @@
 """RRT-Connect (Kuffner & LaValle 2000): two trees, one from the start and one from the goal.
 
 Each ``step()`` is a round: ``batch_size`` samples extend the active tree by ε (batched,
-as in :mod:`.rrt`); then the other tree greedily *connects* toward the new nodes nearest to
-it (``connect_targets`` of them) — the whole local path from its nearest node is validated
-(in chunks, so an edge stops at its first collision) and nodes are added every ε along the
-longest valid prefix. A local path
-validated to its end joins the trees. The trees then swap roles.
+as in :mod:`.rrt`); then the other tree greedily *connects* toward every new node (or the
+``connect_targets`` nearest to it) — the whole local path from its nearest node is
+validated (in chunks, so an edge stops at its first collision) and nodes are added every ε
+along the longest valid prefix. A local path validated to its end joins the trees. The
+trees then swap roles.
 
 The goal tree steers reversed local paths (``SteeringMethod.reversed``) and ranks its
 nodes by ``d(q → node)``: its edges, read from the goal back to the start, run forward —
@@ -35,18 +35,18 @@ class RRTConnectOptions:
         batch_size: samples per ``step()``.
         try_direct: whether the first step tries the direct local path to the goal.
         connect_targets: the other tree connects toward this many of a round's new nodes,
-            those nearest to it (0: all). Sequential RRT-Connect connects after every
-            extension, from a tree that has just grown; the connections of one round all
-            start from the same state of the other tree, and toward many new nodes they
-            mostly run along each other. Measured with 10 seeds (median time, 4 against
-            all 32): crate 2.1 s against 3.5 s, doors 0.62 against 0.83, apartment 0.21
-            against 0.28, slot 7.7 against 8.4.
+            those nearest to it (0: all of them, the default). Fewer connections waste less
+            where the trees' connections of one round run along each other, but lose the
+            directions that find narrow passages. Campaign of 10 seeds (median time, 4
+            against all): crate 2.6 s against 4.6, doors 0.90 against 1.23, apartment 0.25
+            against 0.36, but hole 0.30 1.39 s against 0.039, silencer 19.7 s (50 %
+            solved) against 9.8 (70 %), puzzle_mesh 7.8 against 5.9.
     """
 
     extend_step: float | None = None
     batch_size: int = 32
     try_direct: bool = True
-    connect_targets: int = 4
+    connect_targets: int = 0
 
 
 class RRTConnect(Planner):
