@@ -24,12 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..forces import ForceOptions, Forces
-from ..interaction import InteractionEvent, UserSource
+from ..forces import ForceOptions
 from ..sampling import SamplingOptions
 from ..steering.path import Path
 from .extension import Extension, extend
-from .guidance import UserGuidance
+from .guidance import GuidedPlanner
 from .rrt_connect import RRTConnect, RRTConnectOptions
 from .tree import Tree
 
@@ -42,8 +41,9 @@ class BiIRRTOptions(RRTConnectOptions):
     sampling: SamplingOptions = field(default_factory=SamplingOptions)
 
 
-class BiIRRT(RRTConnect):
-    """RRT-Connect guided by a :class:`~hpp_irrt.interaction.UserSource` (module docstring).
+class BiIRRT(GuidedPlanner, RRTConnect):
+    """RRT-Connect guided by a :class:`~hpp_irrt.interaction.UserSource` (``user=``; module
+    docstring).
 
     Attributes:
         guidance: the user's guidance: events, forces.
@@ -53,35 +53,10 @@ class BiIRRT(RRTConnect):
 
     name = "birrt"
     Options = BiIRRTOptions
-
-    def __init__(
-        self,
-        problem,
-        options: BiIRRTOptions | None = None,
-        seed: int = 0,
-        user: UserSource | None = None,
-        **parts,
-    ) -> None:
-        super().__init__(problem, options, seed, **parts)
-        self.user = user
-        self.guidance = UserGuidance(
-            problem.space, user, self.options.forces, self.options.sampling, self.name
-        )
-        self.outcomes = np.zeros(len(Extension), dtype=np.int64)
-        self.guided = 0
-
-    @property
-    def events(self) -> list[InteractionEvent]:
-        return self.guidance.events
-
-    @property
-    def forces(self) -> Forces | None:
-        return self.guidance.forces
+    guided: int = 0
 
     def start_solve(self) -> None:
         super().start_solve()
-        self.guidance.reset()
-        self.outcomes[:] = 0
         self.guided = 0
 
     def _initial_trees(self) -> list[Tree]:

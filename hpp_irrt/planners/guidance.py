@@ -25,6 +25,7 @@ from ..forces import ForceOptions, Forces, compute_forces
 from ..interaction import Feedback, InteractionEvent, UserSource, UserState
 from ..sampling import SamplingOptions, guided_samples
 from ..spaces.configuration_space import ConfigurationSpace
+from .extension import Extension
 from .tree import Tree
 
 
@@ -123,3 +124,39 @@ class UserGuidance:
             return
         f = self.forces
         self.user.publish(Feedback(step, f.q_user, f.com, f.fa, f.fu, f.fr))
+
+
+class GuidedPlanner:
+    """What the guided planners (:class:`~.irrt.IRRT`, :class:`~.birrt.BiIRRT`) add to their
+    plain counterpart, mixed in before it: the user, their :class:`UserGuidance`, and the
+    count of extension outcomes.
+
+    Attributes:
+        guidance: the user's guidance: events, forces.
+        outcomes: how many extensions ended in each :class:`~.extension.Extension` class.
+    """
+
+    def __init__(
+        self, problem, options=None, seed: int = 0, user: UserSource | None = None, **parts
+    ) -> None:
+        super().__init__(problem, options, seed, **parts)
+        self.user = user
+        self.guidance = UserGuidance(
+            problem.space, user, self.options.forces, self.options.sampling, self.name
+        )
+        self.outcomes = np.zeros(len(Extension), dtype=np.int64)
+
+    @property
+    def events(self) -> list[InteractionEvent]:
+        """Every user state consumed, with its step (replaying them reproduces the tree)."""
+        return self.guidance.events
+
+    @property
+    def forces(self) -> Forces | None:
+        """The pseudo-forces of the last step (``None`` before the first user state)."""
+        return self.guidance.forces
+
+    def start_solve(self) -> None:
+        super().start_solve()
+        self.guidance.reset()
+        self.outcomes[:] = 0

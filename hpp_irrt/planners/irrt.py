@@ -28,12 +28,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..forces import ForceOptions, Forces
-from ..interaction import InteractionEvent, UserSource
+from ..forces import ForceOptions
 from ..sampling import SamplingOptions
 from ..steering.path import Path
 from .extension import Extension
-from .guidance import UserGuidance
+from .guidance import GuidedPlanner
 from .rrt import RRT, RRTOptions
 
 log = logging.getLogger(__name__)
@@ -47,8 +46,8 @@ class IRRTOptions(RRTOptions):
     sampling: SamplingOptions = field(default_factory=SamplingOptions)
 
 
-class IRRT(RRT):
-    """Interactive RRT guided by a :class:`~hpp_irrt.interaction.UserSource`.
+class IRRT(GuidedPlanner, RRT):
+    """Interactive RRT guided by a :class:`~hpp_irrt.interaction.UserSource` (``user=``).
 
     Attributes:
         guidance: the user's guidance (:mod:`.guidance`): events, forces.
@@ -57,36 +56,6 @@ class IRRT(RRT):
 
     name = "irrt"
     Options = IRRTOptions
-
-    def __init__(
-        self,
-        problem,
-        options: IRRTOptions | None = None,
-        seed: int = 0,
-        user: UserSource | None = None,
-        **parts,
-    ) -> None:
-        super().__init__(problem, options, seed, **parts)
-        self.user = user
-        self.guidance = UserGuidance(
-            problem.space, user, self.options.forces, self.options.sampling, self.name
-        )
-        self.outcomes = np.zeros(len(Extension), dtype=np.int64)
-
-    @property
-    def events(self) -> list[InteractionEvent]:
-        """Every user state consumed, with its step (replaying them reproduces the tree)."""
-        return self.guidance.events
-
-    @property
-    def forces(self) -> Forces | None:
-        """The pseudo-forces of the last step (``None`` before the first user state)."""
-        return self.guidance.forces
-
-    def start_solve(self) -> None:
-        super().start_solve()
-        self.guidance.reset()
-        self.outcomes[:] = 0
 
     def sample(self, n: int) -> np.ndarray:
         """RRT's samples, a share of them replaced by guided ones (:mod:`.guidance`)."""
