@@ -73,9 +73,9 @@ def test_reference_is_collision_free_margin_free_at_1_mm(name, verify):
     hits = free.collisions(Q)
     assert not hits.any(), f"{hits.sum()} of {len(Q)} samples collide (first: {np.argmax(hits)})"
     assert problem.space.within_bounds(Q).all()
-    # ... and it keeps the problem's own security margin (5 mm on silencer_tight)
-    kept = problem.checker.collisions(Q)
-    assert not kept.any(), f"closer than the problem's margin {problem.security_margin}"
+    if problem.security_margin > 0:  # ... and its own margin (5 mm on silencer_tight)
+        kept = problem.checker.collisions(Q)
+        assert not kept.any(), f"closer than the problem's margin {problem.security_margin}"
     if EXPECTED[name].certified:
         margin = verify.discretized_margin(problem)
         assert margin > mm  # the margin-free check above is the weaker one
