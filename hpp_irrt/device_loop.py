@@ -15,8 +15,9 @@ The channel
     and an ``flock`` between processes), the user's state one way, ``Fa`` the other; an access
     that cannot take the lock within ``lock_timeout`` gives up and is counted.
 
-Each tick (period ``1/rate`` s on a fixed grid; sleep, then spin to the deadline in a process;
-a late tick skips the deadlines it missed rather than bursting to catch up):
+Each tick (period ``1/rate`` s on a fixed grid; sleep, then — for a device with
+``precise_timing`` (haptic arms), in a process — spin to the deadline; a late tick skips the
+deadlines it missed rather than bursting to catch up):
 
 1. ``device.read(t)``; a sample is **rejected** (counted, the loop goes on) when it holds
    NaN/inf, has the wrong size, lies farther than ``bounds_margin`` outside the bounds, or
@@ -103,6 +104,9 @@ class DeviceLoopOptions:
         watch_period: seconds between the watcher's checks of the loop's health.
         start_timeout: seconds the loop's process may take to start (its imports) before the
             session gives up on it.
+        spin: busy-wait the last 0.3 ms of each period (steady ticks, about 0.2 of a core
+            more at 1 kHz: on a two-core machine, the planner's share); ``None``: the
+            device's ``precise_timing``. Never in a thread, where it would hold the GIL.
     """
 
     rate: float = 1000.0
@@ -118,6 +122,7 @@ class DeviceLoopOptions:
     log_period: float = 0.1
     watch_period: float = 0.05
     start_timeout: float = 60.0
+    spin: bool | None = None
 
     def __post_init__(self) -> None:
         for name in (
@@ -338,19 +343,27 @@ class _LogStream:
         self.out(("final" if final else "chunk", chunk))
 
 
+def loop_spins(device: Device, options: DeviceLoopOptions, in_thread: bool) -> bool:
+    """Whether the loop busy-waits to each deadline: ``options.spin``, or unset the device's
+    ``precise_timing`` — never in a thread, where spinning would hold the GIL."""
+    if in_thread:
+        return False
+    return device.precise_timing if options.spin is None else bool(options.spin)
+
+
 def run_device_loop(
     device: Device,
     space: ConfigurationSpace,
     shared: SharedState,
     options: DeviceLoopOptions,
     out: Callable[[tuple[str, dict]], None],
-    spin: bool = True,
+    in_thread: bool = False,
 ) -> None:
     """The loop body (see the module docstring); streams its log to ``out``.
 
-    ``spin``: busy-wait the last 0.3 ms of each period (precise, in a process of its own;
-    in a thread it would hold the GIL).
+    ``in_thread``: the loop runs in a thread of the session's process (never spins).
     """
+    spin = loop_spins(device, options, in_thread)
     stream = _LogStream(out, options.log_period)
     filt = _Filter(space, options)
     period = 1.0 / options.rate
@@ -571,7 +584,7 @@ class DeviceLoop:
         else:
             self._worker = threading.Thread(
                 target=run_device_loop,
-                args=(self.device, self.space, self.shared, self.options, self._receive, False),
+                args=(self.device, self.space, self.shared, self.options, self._receive, True),
                 daemon=True,
                 name="hpp-irrt-device",
             )

@@ -205,3 +205,17 @@ def test_thresholds_are_relative_to_the_problem_scale():
 def test_bad_thresholds_are_refused(key, value):
     with pytest.raises(ValueError, match=f"DeviceLoopOptions.{key} must be"):
         DeviceLoopOptions(**{key: value})
+
+
+def test_only_a_device_that_needs_steady_ticks_makes_the_loop_spin():
+    from hpp_irrt.device_loop import loop_spins
+    from hpp_irrt.devices.haptic_device import VirtualHapticDevice
+
+    sliding = Sliding()
+    haptic = VirtualHapticDevice(space_of("freeflyer"), lambda t: se3([0, 0, 0]))
+    assert not loop_spins(sliding, DeviceLoopOptions(), in_thread=False)  # sleeps only
+    assert loop_spins(haptic, DeviceLoopOptions(), in_thread=False)  # force rendering
+    assert loop_spins(sliding, DeviceLoopOptions(spin=True), in_thread=False)
+    assert not loop_spins(haptic, DeviceLoopOptions(spin=False), in_thread=False)
+    # in a thread, spinning would hold the GIL: never
+    assert not loop_spins(haptic, DeviceLoopOptions(spin=True), in_thread=True)

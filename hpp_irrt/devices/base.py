@@ -73,6 +73,10 @@ class Device(ABC):
         in_process: whether the device must be polled in the main process (a thread)
             rather than in the session's device process.
         has_force_output: whether ``send_force`` renders anything.
+        precise_timing: whether the loop should busy-wait the last 0.3 ms of each period
+            for steady ticks (a haptic arm's force rendering); otherwise it only sleeps,
+            which costs about 0.2 of a core less at 1 kHz and keeps the rate, with ticks
+            up to ~0.2 ms late.
         dexterity: the user's :class:`~hpp_irrt.devices.simulated_user.Dexterity` when it is
             known (a simulated user, the hand of a virtual haptic arm); a session sets the
             planner's sampling spread σ⊥ from it (``None``: the session's default).
@@ -84,6 +88,7 @@ class Device(ABC):
     name: str = "device"
     in_process: bool = False
     has_force_output: bool = False
+    precise_timing: bool = False
     dexterity: Dexterity | None = None
 
     def __init__(self, nq: int) -> None:

@@ -127,6 +127,7 @@ class HapticDevice(Device):
     name = "haptic"
     in_process = False
     has_force_output = True
+    precise_timing = True
 
     def __init__(
         self,
