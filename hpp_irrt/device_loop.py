@@ -164,6 +164,9 @@ class DeviceLog:
         reanchors: jumps after which the loop re-anchored at the device's new place.
         give_ups: accesses to the shared block that gave up (both sides).
         notes: what happened, for people (re-anchors, the loop's death...).
+        duration: seconds the loop ran.
+        cpu_seconds: CPU time of the loop's own thread over that time (its share of a core
+            is what it takes from the planner on a small machine).
     """
 
     t: list[float] = field(default_factory=list)
@@ -178,6 +181,7 @@ class DeviceLog:
     disconnected: bool = False
     error: str = ""
     duration: float = 0.0
+    cpu_seconds: float = 0.0
 
     @property
     def samples(self) -> int:
@@ -194,6 +198,10 @@ class DeviceLog:
     def period_percentile(self, p: float) -> float:
         return float(np.percentile(self.periods, p)) if self.periods else float("nan")
 
+    def cpu_share(self) -> float:
+        """Cores the loop kept busy on average (its CPU time ÷ its duration)."""
+        return self.cpu_seconds / self.duration if self.duration > 0 else 0.0
+
     def extend(self, chunk: dict[str, Any]) -> None:
         """Append a chunk sent by the loop (samples, periods, notes; running totals)."""
         self.t.extend(chunk["t"])
@@ -205,6 +213,7 @@ class DeviceLog:
             self.reasons[reason] = self.reasons.get(reason, 0) + count
         for key in ("stale_episodes", "reanchors", "give_ups", "duration"):
             setattr(self, key, chunk[key])
+        self.cpu_seconds = chunk.get("cpu_seconds", self.cpu_seconds)
         if chunk.get("error"):
             self.disconnected, self.error = True, chunk["error"]
         self.disconnected = self.disconnected or chunk.get("disconnected", False)
@@ -217,6 +226,7 @@ class DeviceLog:
             "loop_rate_hz": self.rate(),
             "period_p50_ms": 1e3 * self.period_percentile(50),
             "period_p99_ms": 1e3 * self.period_percentile(99),
+            "loop_cpu_share": self.cpu_share(),
             "stale_episodes": self.stale_episodes,
             "reanchors": self.reanchors,
             "give_ups": self.give_ups,
@@ -300,6 +310,7 @@ class _LogStream:
         self.out, self.period = out, period
         self.stale_episodes = self.reanchors = self.give_ups = 0
         self.duration = 0.0
+        self._cpu0 = time.thread_time()
         self.disconnected, self.error = False, ""
         self._next = 0.0
         self._clear()
@@ -336,6 +347,7 @@ class _LogStream:
             "reanchors": self.reanchors,
             "give_ups": self.give_ups,
             "duration": self.duration,
+            "cpu_seconds": time.thread_time() - self._cpu0,
             "disconnected": self.disconnected,
             "error": self.error,
         }

@@ -219,3 +219,13 @@ def test_only_a_device_that_needs_steady_ticks_makes_the_loop_spin():
     assert not loop_spins(haptic, DeviceLoopOptions(spin=False), in_thread=False)
     # in a thread, spinning would hold the GIL: never
     assert not loop_spins(haptic, DeviceLoopOptions(spin=True), in_thread=True)
+
+
+@pytest.mark.parametrize("process", [True, False])
+def test_the_log_reports_the_loops_own_cpu_share(process):
+    """The loop's CPU time (its thread's) over its duration: a fraction of one core, not 0
+    (a loop that polls at 1 kHz works), not the whole process's time (a thread's share)."""
+    _, log = run_loop(Sliding(), 0.6, process=process)
+    assert log.duration > 0.5 and log.cpu_seconds > 0.0
+    assert 0.0 < log.cpu_share() <= 1.0
+    assert log.summary()["loop_cpu_share"] == log.cpu_share()

@@ -477,6 +477,7 @@ def _device_section(results, irrt) -> list[str]:
         extras = [json.loads(r.extra or "{}") for r in results if r.label == label]
         rates = [e["loop_rate_hz"] for e in extras if e.get("loop_rate_hz")]
         p99 = [e["period_p99_ms"] for e in extras if e.get("period_p99_ms")]
+        cpu = [e["loop_cpu_share"] for e in extras if e.get("loop_cpu_share")]
         rows.append(
             [
                 label,
@@ -484,15 +485,25 @@ def _device_section(results, irrt) -> list[str]:
                 f"{np.median(rates):.0f}" if rates else "-",
                 f"{np.min(rates):.0f}" if rates else "-",
                 f"{np.median(p99):.2f}" if p99 else "-",
+                f"{np.median(cpu):.2f}" if cpu else "-",
             ]
         )
     return [
         "## IRRT: the simulated user's device loop",
         "",
-        "Target 1 kHz, in its own process while the planner runs (two runs share the cores).",
+        "Target 1 kHz, in its own process while the planner runs (two runs share the cores). "
+        "CPU: the loop's own CPU time ÷ its duration, the share of a core it takes from the "
+        "planners (`-`: not recorded by the runs' version).",
         "",
         *_md_table(
-            ["IRRT user", "runs", "median rate (Hz)", "lowest rate (Hz)", "median p99 period (ms)"],
+            [
+                "IRRT user",
+                "runs",
+                "median rate (Hz)",
+                "lowest rate (Hz)",
+                "median p99 period (ms)",
+                "median CPU (cores)",
+            ],
             rows,
         ),
     ]

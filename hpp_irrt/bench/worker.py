@@ -63,7 +63,14 @@ def run_ours(spec: RunSpec, problem: Problem) -> dict[str, Any]:
         stats = result.device_stats
         extra = {
             k: stats.get(k)
-            for k in ("loop_rate_hz", "period_p99_ms", "samples", "rejected", "disconnected")
+            for k in (
+                "loop_rate_hz",
+                "period_p99_ms",
+                "loop_cpu_share",
+                "samples",
+                "rejected",
+                "disconnected",
+            )
         }
         extra["outcomes"] = {
             e.name.lower(): int(n) for e, n in zip(Extension, result.planner.outcomes, strict=True)

@@ -103,7 +103,8 @@ def run(args: argparse.Namespace) -> int:
         out(
             f"device {args.device} ({args.dexterity})  samples {stats['samples']}  "
             f"rejected {stats['rejected']}  loop rate {stats['loop_rate_hz']:.0f} Hz  "
-            f"p99 period {stats['period_p99_ms']:.2f} ms"
+            f"p99 period {stats['period_p99_ms']:.2f} ms  "
+            f"loop CPU {stats['loop_cpu_share']:.2f} core"
             + ("  DISCONNECTED" if stats["disconnected"] else "")
         )
         outputs = Outputs()

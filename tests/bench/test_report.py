@@ -1,4 +1,5 @@
 import dataclasses
+import json
 
 from hpp_irrt.bench.recheck import COLLIDES
 from hpp_irrt.bench.report import _recheck_section
@@ -26,3 +27,30 @@ def test_deepest_penetration_in_the_problems_unit_relative_to_its_resolution():
     assert "0.004 (hole, 0.4× resolution)" in row
     assert "hole, hole_x100" in row
     assert "mm" not in text
+
+
+def test_device_loop_table_gives_the_loops_cpu_share_and_marks_runs_without_it():
+    """The device-loop table: rate, p99 period and the loop's CPU share per user level; runs
+    of a version that did not record the share show `-` rather than 0."""
+    from hpp_irrt.bench.report import _device_section
+
+    def irrt(seed, extra):
+        return dataclasses.replace(
+            make_result("hole", "irrt:medium", seed, True), extra=json.dumps(extra)
+        )
+
+    new = {"loop_rate_hz": 990.0, "period_p99_ms": 1.2}
+    results = [
+        irrt(0, {**new, "loop_cpu_share": 0.2}),
+        irrt(1, {**new, "loop_cpu_share": 0.3}),
+        dataclasses.replace(
+            make_result("hole", "irrt:expert", 0, True),
+            extra=json.dumps({"loop_rate_hz": 850.0, "period_p99_ms": 4.5}),
+        ),
+    ]
+    lines = _device_section(results, ["irrt:medium", "irrt:expert"])
+    assert "median CPU (cores)" in next(line for line in lines if line.startswith("| IRRT user"))
+    medium = next(line for line in lines if line.startswith("| irrt:medium"))
+    expert = next(line for line in lines if line.startswith("| irrt:expert"))
+    assert medium.split("|")[1:-1][-1].strip() == "0.25"  # median of 0.2 and 0.3
+    assert expert.split("|")[1:-1][-1].strip() == "-"
