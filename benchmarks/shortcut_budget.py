@@ -1,0 +1,91 @@
+"""Random shortcut: its cost against the planning, and the path it gives, by check budget.
+
+    python benchmarks/shortcut_budget.py [--problems apartment,crate,doors,silencer,slot]
+        [--planner rrtconnect] [--seeds 0:4] [--time-limit 10] [--shares 1,0.5,0.25]
+
+For each problem and seed the planner solves once; the same solution path is then shortened
+with each ``RandomShortcutOptions.check_share`` (the shortcut stops once it has spent that
+share of the planner's collision checks, at least ``min_checks``), each from a fresh
+optimizer with the same seed. Printed per problem (medians over the solved seeds): the
+shortcut's time ÷ the planning time (issue 11's target: ≤ 0.5) and the path length ÷ the
+length given by the default share, both measured in this run; the planner's path length ÷
+that length shows what the shortcut removed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import statistics
+import sys
+import time
+
+from hpp_irrt import RandomShortcut, RandomShortcutOptions, load_problem, make_planner
+
+log = logging.getLogger("shortcut_budget")
+
+
+def seeds(text: str) -> list[int]:
+    a, _, b = text.partition(":")
+    return list(range(int(a), int(b))) if b else [int(s) for s in text.split(",")]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--problems", default="apartment,crate,doors,silencer,slot")
+    parser.add_argument("--planner", default="rrtconnect")
+    parser.add_argument("--seeds", default="0:4")
+    parser.add_argument("--time-limit", type=float, default=10.0)
+    parser.add_argument("--shares", default="1,0.5,0.25", help="check_share values")
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.WARNING)
+    shares = [float(s) for s in args.shares.split(",")]
+    default = RandomShortcutOptions().check_share
+    if default not in shares:
+        shares.insert(0, default)
+    print(
+        f"{args.planner}, seeds {args.seeds}, time limit {args.time_limit:g} s; medians over "
+        f"the solved seeds; lengths relative to check_share = {default:g}"
+    )
+    print(
+        f"{'problem':12s} {'solved':>6s} {'plan s':>7s}"
+        + "".join(
+            f" {'t÷plan@' + format(s, 'g'):>12s} {'len@' + format(s, 'g'):>8s}" for s in shares
+        )
+        + f" {'planner len':>11s}"
+    )
+    for name in args.problems.split(","):
+        problem = load_problem(name)
+        rows = []
+        for seed in seeds(args.seeds):
+            solution = make_planner(args.planner, problem, seed).solve(time_limit=args.time_limit)
+            if not solution.solved:
+                continue
+            st = solution.stats
+            out = {}
+            for share in shares:
+                optimizer = RandomShortcut(problem, RandomShortcutOptions(check_share=share), seed)
+                t0 = time.perf_counter()
+                path = optimizer.optimize(solution.path, st.collision_checks)
+                out[share] = (time.perf_counter() - t0, path.length)
+            base = out[default][1]
+            rows.append(
+                (
+                    st.time,
+                    {s: (t / st.time, length / base) for s, (t, length) in out.items()},
+                    solution.path.length / base,
+                )
+            )
+        if not rows:
+            print(f"{name:12s} {0:>6d}")
+            continue
+        line = f"{name:12s} {len(rows):>6d} {statistics.median(r[0] for r in rows):>7.3g}"
+        for s in shares:
+            line += f" {statistics.median(r[1][s][0] for r in rows):>12.2f}"
+            line += f" {statistics.median(r[1][s][1] for r in rows):>8.3f}"
+        print(line + f" {statistics.median(r[2] for r in rows):>11.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
