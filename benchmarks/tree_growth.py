@@ -9,13 +9,23 @@ is printed beside it. Rates are per second of the process's CPU time (``time.pro
 other processes' load on a shared machine changes between the 1 k and the 100 k marks of
 one run, which skews wall-clock ratios); the wall-clock rate and ratio are printed too.
 
+Even CPU time drifts on a shared VM (the host's other guests take the caches and the
+clock): six runs of the same code gave 0.28–0.80 at 100 k on 2026-12-17. So the tree and the
+generator state are also copied at each mark, and after the growth the marks are measured
+again *interleaved*: ``--passes`` passes, each running ``--steps`` steps from every mark's
+copy in turn (the same work each pass). The second table gives, per mark, the median
+rate over the passes and the median of the per-pass ratios to the 1 k mark, measured
+seconds apart.
+
     python benchmarks/tree_growth.py [--problem hole] [--param hole_size=0.22]
-        [--nodes 100000] [--seed 0]
+        [--nodes 100000] [--seed 0] [--passes 7] [--steps 40]
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
+import statistics
 import sys
 import time
 
@@ -31,6 +41,8 @@ def main(argv=None) -> int:
     parser.add_argument("--param", default="hole_size=0.22")
     parser.add_argument("--nodes", type=int, default=100_000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--passes", type=int, default=7, help="interleaved passes (0: none)")
+    parser.add_argument("--steps", type=int, default=40, help="steps per mark and pass")
     args = parser.parse_args(argv)
     key, _, value = args.param.partition("=")
     problem = load_problem(args.problem, {key: float(value)} if key else None)
@@ -48,7 +60,7 @@ def main(argv=None) -> int:
     Tree.nearest_many = timed
     planner.start_solve()
     marks = [m for m in MARKS if m <= args.nodes]
-    rows, window = [], []
+    rows, window, snapshots = [], [], []
     checker = problem.checker.stats
     while marks and len(planner.trees[0]) < args.nodes:
         t0, w0, it0, nn0, c0 = (
@@ -69,6 +81,13 @@ def main(argv=None) -> int:
             )
         )
         if len(planner.trees[0]) >= marks[0]:
+            snapshots.append(
+                (
+                    marks[0],
+                    copy.deepcopy(planner.trees[0]),
+                    copy.deepcopy(planner.rng.bit_generator.state),
+                )
+            )
             recent = window[-200:]
             seconds = sum(w[0] for w in recent)
             wall = sum(w[4] for w in recent)
@@ -82,6 +101,7 @@ def main(argv=None) -> int:
                 )
             )
             window.clear()
+    interleaved = _interleaved(planner, snapshots, args.passes, args.steps, nn_seconds)
     Tree.nearest_many = nearest
     base = rows[0][1]
     print(f"{args.problem} {args.param}: RRT, seed {args.seed}, rates over the last <= 200 steps")
@@ -94,7 +114,53 @@ def main(argv=None) -> int:
             f"{nodes:>8} {rate:>13.0f} {rate / base:>12.2f} {nn:>9.0%} {coll:>16.0%}"
             f" {wall:>10.0f} {wall / rows[0][4]:>11.2f}"
         )
+    if interleaved:
+        print(
+            f"interleaved: {args.passes} passes of {args.steps} steps from each mark's copy "
+            "(CPU time)"
+        )
+        print(
+            f"{'nodes':>8} {'iterations/s':>13} {'min-max':>13} {'ratio to 1k':>12} {'NN share':>9}"
+        )
+        for mark, rates, ratios, nn in interleaved:
+            print(
+                f"{mark:>8} {statistics.median(rates):>13.0f} "
+                f"{f'{min(rates):.0f}-{max(rates):.0f}':>13} "
+                f"{statistics.median(ratios):>12.2f} {nn:>9.0%}"
+            )
     return 0
+
+
+def _interleaved(planner, snapshots, passes: int, steps: int, nn_seconds: list[float]):
+    """Rates at each mark measured again, the marks in turn within each pass: per mark, the
+    rates of the passes, their ratios to the first mark's rate of the same pass, and the
+    nearest-neighbour share."""
+    if passes <= 0 or not snapshots:
+        return []
+    rates = {mark: [] for mark, _, _ in snapshots}
+    nn = {mark: 0.0 for mark, _, _ in snapshots}
+    cpu = {mark: 0.0 for mark, _, _ in snapshots}
+    for _ in range(passes):
+        for mark, tree, state in snapshots:
+            planner.trees[0] = copy.deepcopy(tree)
+            planner.rng.bit_generator.state = copy.deepcopy(state)
+            it0, nn0, t0 = planner.stats.iterations, nn_seconds[0], time.process_time()
+            for _ in range(steps):
+                planner.step()
+            seconds = time.process_time() - t0
+            rates[mark].append((planner.stats.iterations - it0) / seconds)
+            nn[mark] += nn_seconds[0] - nn0
+            cpu[mark] += seconds
+    first = snapshots[0][0]
+    return [
+        (
+            mark,
+            rates[mark],
+            [r / b for r, b in zip(rates[mark], rates[first], strict=True)],
+            nn[mark] / cpu[mark],
+        )
+        for mark, _, _ in snapshots
+    ]
 
 
 if __name__ == "__main__":
