@@ -11,11 +11,18 @@ nodes) computes exact distances only where a cheap lower bound (dot products) do
 a node out.
 
 Growing trees: the logarithmic method (Bentley & Saxe 1980). Nodes go to a small buffer
-searched by brute force; a full buffer becomes a KD-tree block, and blocks of equal size
-merge like the digits of a binary counter. There are at most ``log2(N / buffer)`` blocks,
-each query visits each block once, and every node is re-indexed ``O(log N)`` times: the
+searched by brute force; a full buffer becomes a KD-tree block, which absorbs the blocks
+before it while the last of them is at most ``merge_ratio`` (``r``) times its size
+(``r = 1`` merges blocks of equal size, like the digits of a binary counter). Consecutive
+blocks then shrink by more than ``r``: there are at most ``log_r(N / buffer) + 1`` blocks,
+each query visits each block once, and every node is re-indexed ``O(r·log N)`` times — the
 cost of a query stays ``O(log² N)`` as the tree grows, instead of the linear scan of the
-nodes added since the last full rebuild.
+nodes added since the last full rebuild. Fewer, larger blocks answer faster: a 7-D KD-tree
+query costs about ``N^0.66``, and each block adds a fixed cost (a 512-node block about
+0.18 ms per batch of 32 queries, as much as 8 k more nodes in the large block). With
+``r = 4`` (the default) ``benchmarks/tree_growth.py`` (interleaved rates, two runs each)
+gives 0.51 of the 1 k rate at 100 k nodes against 0.46 for ``r = 1``, for twice the
+indexing time (0.37 s against 0.18 s over 100 k insertions).
 
 Distances without an embedding fall back to a vectorised brute-force scan: ``O(N)`` exact
 distance evaluations per query (about 20 ns per node and query on this project's machines).
@@ -50,12 +57,19 @@ class NearestNeighbours:
         distance: the distance ranking nodes (``d(node → query)``).
         buffer: nodes searched by brute force before they are indexed in a block.
         k: embedded neighbours fetched per query and block in a first KD-tree call.
+        merge_ratio: a new block absorbs the one before it while that one is at most this
+            many times its size (>= 1; module docstring).
     """
 
-    def __init__(self, distance: Distance, buffer: int = 512, k: int = 4) -> None:
+    def __init__(
+        self, distance: Distance, buffer: int = 512, k: int = 4, merge_ratio: float = 4.0
+    ) -> None:
+        if not merge_ratio >= 1.0:
+            raise ValueError(f"merge_ratio must be >= 1, got {merge_ratio}")
         self.distance = distance
         self.buffer = int(buffer)
         self.k = int(k)
+        self.merge_ratio = float(merge_ratio)
         self.enabled = distance.embedding(np.zeros((1, distance.space.nq)), False) is not None
         self._blocks: list[_Block] = []
 
@@ -65,11 +79,12 @@ class NearestNeighbours:
         return self._blocks[-1].stop if self._blocks else 0
 
     def _refresh(self, nodes: np.ndarray) -> None:
-        """Index full buffers as blocks, merging blocks of equal size."""
+        """Index full buffers as blocks, each absorbing the blocks before it that are at most
+        ``merge_ratio`` times as large."""
         while self.enabled and len(nodes) - self.indexed >= self.buffer:
             start = self.indexed
             stop = start + self.buffer
-            while self._blocks and self._blocks[-1].size <= stop - start:
+            while self._blocks and self._blocks[-1].size <= self.merge_ratio * (stop - start):
                 start = self._blocks.pop().start
             self._blocks.append(_Block(self.distance, nodes, start, stop))
 

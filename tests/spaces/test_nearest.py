@@ -85,3 +85,29 @@ def test_queries_on_nodes_of_a_scene_hundreds_of_units_across(n):
     for q, node in zip(Q[:16], on, strict=True):  # one query at a time, as a planner asks
         i, d = NearestNeighbours(space.metric, buffer=256).nearest(q[None], nodes)
         np.testing.assert_array_equal(nodes[i[0]], node)
+
+
+@pytest.mark.parametrize("ratio", [1.0, 4.0])
+def test_blocks_shrink_by_more_than_the_merge_ratio_and_answers_stay_exact(hole, ratio):
+    """Each new block absorbs the blocks at most ``merge_ratio`` times its size: consecutive
+    blocks shrink by more than the ratio (few blocks: at most log_r(N / buffer) + 1), and
+    the answers are brute force's whatever the blocks."""
+    space = hole.space
+    rng = np.random.default_rng(14)
+    nodes = space.sample(rng, 9000)
+    nn = NearestNeighbours(space.metric, buffer=128, merge_ratio=ratio)
+    for n in range(500, 9001, 500):  # grown in steps, as a tree is
+        Q = space.sample(rng, 16)
+        idx, dist = nn.nearest(Q, nodes[:n])
+        brute_idx, brute_dist = _brute(space.metric, nodes[:n], Q)
+        np.testing.assert_array_equal(dist, brute_dist)
+        np.testing.assert_array_equal(idx, brute_idx)
+        sizes = [b.size for b in nn._blocks]
+        assert all(a > ratio * b for a, b in zip(sizes, sizes[1:], strict=False)), sizes
+        assert sum(sizes) == nn.indexed and n - nn.indexed < 128
+    assert len(sizes) <= np.log(9000 / 128) / np.log(max(ratio, 2.0)) + 1
+
+
+def test_a_merge_ratio_below_one_is_refused(hole):
+    with pytest.raises(ValueError, match="merge_ratio must be >= 1"):
+        NearestNeighbours(hole.space.metric, merge_ratio=0.5)
