@@ -6,7 +6,9 @@ valid one is kept, then again from there — it removes most of a planner's deto
 calls. Then each round draws
 ``batch_size`` random pairs of parameters ``s0 < s1`` on the path, joins
 ``q(s0) → q(s1)`` with the steering method (the problem's, or the one given), validates those
-local paths in one batched call, and applies the valid one that shortens the path most. The
+local paths by decreasing gain, ``group`` per batched call, until a call finds valid ones,
+and applies every valid one of that call that overlaps no better one (they were checked
+anyway: more gain for the same checks). The
 pieces kept are extracted from the path's own local paths, so a shortcut of a Bézier path
 stays a Bézier path; validation is the problem's, so the result stays collision free.
 Random draws use the optimizer's own seeded generator.
@@ -31,7 +33,7 @@ class RandomShortcutOptions:
     """Options of :class:`RandomShortcut`.
 
     Attributes:
-        rounds: number of rounds (each applies at most one shortcut).
+        rounds: number of rounds (each applies the disjoint valid shortcuts of one call).
         batch_size: candidate shortcuts drawn per round; they are validated by decreasing
             gain, ``group`` at a time, until one is valid.
         group: candidates validated per batched call.
@@ -101,19 +103,31 @@ class RandomShortcut:
             gain = np.where(joined, (s[:, 1] - s[:, 0]) - links.length, -np.inf)
             order = np.flatnonzero(gain >= opts.min_gain)
             order = order[np.argsort(-gain[order], kind="stable")]
-            best = None
+            chosen: list[int] = []
             for a in range(0, order.size, opts.group):
                 group = order[a : a + opts.group]
-                valid = self.validation.validate(links.take(group)).valid
-                if valid.any():
-                    best = int(group[np.argmax(valid)])  # the best gain of the group's valid
+                valid = group[self.validation.validate(links.take(group)).valid]
+                # every valid one of the group that overlaps no better one: all were checked
+                for k in valid:  # by decreasing gain
+                    if all(s[k, 1] <= s[j, 0] or s[k, 0] >= s[j, 1] for j in chosen):
+                        chosen.append(int(k))
+                if chosen:
                     break
-            if best is None:
-                continue
-            s0, s1 = s[best]
-            link = Path(self.problem.space, local_paths=links.take(np.array([best])))
-            path = Path.concatenate([path.extract(0.0, s0), link, path.extract(s1, path.length)])
+            if chosen:
+                path = self._apply(path, links, s, sorted(chosen, key=lambda k: s[k, 0]))
         return path
+
+    def _apply(self, path: Path, links, s: np.ndarray, chosen: list[int]) -> Path:
+        """``path`` with the disjoint sub-paths ``[s[k, 0], s[k, 1]]`` (in order) replaced by
+        the local paths ``links[k]``."""
+        pieces, at = [], 0.0
+        for k in chosen:
+            s0, s1 = s[k]
+            pieces.append(path.extract(at, s0))
+            pieces.append(Path(self.problem.space, local_paths=links.take(np.array([k]))))
+            at = s1
+        pieces.append(path.extract(at, path.length))
+        return Path.concatenate(pieces)
 
     def greedy(self, path: Path) -> Path:
         """From each kept waypoint, jump to the farthest later waypoint whose local path is

@@ -41,3 +41,30 @@ def test_greedy_jumps_to_the_farthest_valid_waypoint_with_fewer_checks_than_all(
     assert all(np.min([space.distance(q, w) for w in greedy.waypoints]) < 1e-9 for q in kept)
     assert greedy.length <= path.length
     assert spent < reference
+
+
+def test_a_round_applies_every_disjoint_valid_shortcut_of_its_batched_call(monkeypatch):
+    """The valid candidates of the call that found one were all checked: every one that
+    overlaps no better one is applied, in one round. The path keeps its ends, gets shorter
+    by exactly their gains, and stays valid."""
+    from hpp_irrt.optimizers import RandomShortcutOptions
+
+    problem = load_problem("apartment")
+    path = make_planner("rrtconnect", problem, 1).solve(time_limit=30).path
+    applied = []
+    original = RandomShortcut._apply
+
+    def record(self, path, links, s, chosen):
+        applied.append([(float(s[k, 0]), float(s[k, 1]), float(links.length[k])) for k in chosen])
+        return original(self, path, links, s, chosen)
+
+    monkeypatch.setattr(RandomShortcut, "_apply", record)
+    options = RandomShortcutOptions(rounds=1, batch_size=32, group=32, greedy=False)
+    short = RandomShortcut(problem, options, 0).optimize(path)
+    assert len(applied) == 1 and len(applied[0]) >= 2, applied  # several in one round
+    cuts = applied[0]
+    assert all(a[1] <= b[0] for a, b in zip(cuts, cuts[1:], strict=False))  # disjoint, ordered
+    gain = sum((s1 - s0) - link for s0, s1, link in cuts)
+    np.testing.assert_allclose(short.length, path.length - gain, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(short.waypoints[[0, -1]], path.waypoints[[0, -1]])
+    assert problem.path_validation.validate(short.local_paths).valid.all()
