@@ -21,13 +21,7 @@ import sys
 import time
 
 from hpp_irrt import RandomShortcut, RandomShortcutOptions, load_problem, make_planner
-
-log = logging.getLogger("shortcut_budget")
-
-
-def seeds(text: str) -> list[int]:
-    a, _, b = text.partition(":")
-    return list(range(int(a), int(b))) if b else [int(s) for s in text.split(",")]
+from hpp_irrt.bench.spec import parse_seeds
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -57,7 +51,7 @@ def main(argv: list[str] | None = None) -> int:
     for name in args.problems.split(","):
         problem = load_problem(name)
         rows = []
-        for seed in seeds(args.seeds):
+        for seed in parse_seeds(args.seeds):
             solution = make_planner(args.planner, problem, seed).solve(time_limit=args.time_limit)
             if not solution.solved:
                 continue

@@ -25,6 +25,7 @@ from ..errors import PlanningError
 from ..problem import Problem
 from ..rng import make_rng
 from ..steering.base import SteeringMethod
+from ..steering.local_path import LocalPaths
 from ..steering.path import Path
 
 
@@ -117,7 +118,7 @@ class RandomShortcut:
                 path = self._apply(path, links, s, sorted(chosen, key=lambda k: s[k, 0]))
         return path
 
-    def _apply(self, path: Path, links, s: np.ndarray, chosen: list[int]) -> Path:
+    def _apply(self, path: Path, links: LocalPaths, s: np.ndarray, chosen: list[int]) -> Path:
         """``path`` with the disjoint sub-paths ``[s[k, 0], s[k, 1]]`` (in order) replaced by
         the local paths ``links[k]``."""
         pieces, at = [], 0.0

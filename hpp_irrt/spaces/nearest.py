@@ -14,7 +14,7 @@ Growing trees: the logarithmic method (Bentley & Saxe 1980). Nodes go to a small
 searched by brute force; a full buffer becomes a KD-tree block, which absorbs the blocks
 before it while the last of them is at most ``merge_ratio`` (``r``) times its size
 (``r = 1`` merges blocks of equal size, like the digits of a binary counter). Consecutive
-blocks then shrink by more than ``r``: there are at most ``log_r(N / buffer) + 1`` blocks,
+blocks then shrink by more than ``r``: at most ``log_max(r,2)(N / buffer) + 1`` blocks,
 each query visits each block once, and every node is re-indexed ``O(r·log N)`` times — the
 cost of a query stays ``O(log² N)`` as the tree grows, instead of the linear scan of the
 nodes added since the last full rebuild. Fewer, larger blocks answer faster: a 7-D KD-tree
