@@ -20,6 +20,7 @@ import logging
 import os
 import sys
 import traceback
+from dataclasses import asdict
 from typing import Any
 
 import numpy as np
@@ -52,10 +53,9 @@ def run_ours(spec: RunSpec, problem: Problem) -> dict[str, Any]:
         from ..session import InteractiveSession, interaction_options
 
         device = make_device("simulated", problem, spec.user, spec.seed)
+        dexterity = problem_dexterity(problem, spec.user)
         options = interaction_options(
-            problem,
-            problem_dexterity(problem, spec.user),
-            INTERACTIVE_PLANNERS[spec.planner.name].Options,
+            problem, dexterity, INTERACTIVE_PLANNERS[spec.planner.name].Options
         )
         session = InteractiveSession(problem, device, options, seed=spec.seed)
         result = session.run(time_limit=spec.time_limit, termination=limit)
@@ -74,6 +74,11 @@ def run_ours(spec: RunSpec, problem: Problem) -> dict[str, Any]:
         }
         extra["outcomes"] = {
             e.name.lower(): int(n) for e, n in zip(Extension, result.planner.outcomes, strict=True)
+        }
+        # the simulated user's every parameter (scales; inf written as null by the JSON)
+        extra["user"] = {
+            k: (v if not isinstance(v, float) or np.isfinite(v) else None)
+            for k, v in asdict(dexterity).items()
         }
     else:
         planner = make_planner(spec.planner.name, problem, spec.seed)

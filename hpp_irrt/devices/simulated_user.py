@@ -40,13 +40,38 @@ Straying s(t) — path-following error, 0.05–0.5 Hz
     when it ends, so that the user holds the first and the last waypoints.
 
 Compliance c(t) — a user who follows the planner's hint
-    ``send_force(Fa)`` (a tangent vector at the user's configuration) makes the user drift
-    along it: ``dc/dt = k·Fa(t)``, ``k`` the compliance (1/s), ``Fa`` piecewise constant
-    from the device time of the last ``read`` before it was received. ``c`` is accumulated
+    ``send_force(Fa)`` (a tangent vector at the user's configuration) makes the user yield
+    along it, a hand pushed off its intended path by a haptic force::
+
+        dc/dt = k·Fa(t) − c/τ
+
+    ``k`` the compliance (1/s), ``τ`` the dexterity's ``recovery`` (s), ``Fa`` piecewise
+    constant from the device time of the last ``read`` before it was received (so ``c`` is
+    exact: ``c = kτFa + (c₀ − kτFa)·e^(−Δt/τ)``). Since ``Fa`` is recomputed from the user's
+    configuration, the user settles ``kτ/(1 + kτ)`` of the way from the guide toward the
+    nodes the planner points to, and returns to the guide within a few ``τ`` once the force
+    goes — a person who feels the tree's pull but keeps showing the way (the presets: 1 s).
+    With ``τ = inf`` (the default of a :class:`Dexterity` built directly) the offset is the
+    plain integral ``dc/dt = k·Fa`` and stays: such a user converges to the tree and keeps
+    that correction afterwards — held there while the tree is stuck. ``c`` is accumulated
     in the tangent space at the nominal point: exact for translations, first order in the
-    offset rotation for rotations (body-frame ω at ``q`` vs at ``g``). Since ``Fa`` is
-    recomputed from the user's configuration, a compliant user converges to where the
-    planner points and keeps that correction afterwards.
+    offset rotation for rotations (body-frame ω at ``q`` vs at ``g``).
+
+Waiting for the tree — a user who watches the roadmap
+    A person guiding the planner sees the tree (or feels ``Fa`` pull harder) and does not
+    run far ahead of it. The user's progress along the guide runs on a *guide clock*
+    ``u(t)`` (``g`` and ``e`` are evaluated at ``u``, not ``t``) whose rate falls with the
+    lead ``ℓ = ‖W·Fa‖``, the metric distance to the centre of mass of the nearest nodes::
+
+        du/dt = clip(2 − ℓ/ℓ_w, −1, 1),     ℓ_w = wait·s,   0 ≤ u ≤ end of the guide
+
+    full speed while the tree is within ``ℓ_w``, stopped at ``2ℓ_w``, and going back along
+    the guide beyond it (full speed back from ``3ℓ_w``): a user who sees the tree stuck
+    behind goes back to show the way again from where it is, and hovers about ``2ℓ_w``
+    ahead of it until it follows (the presets: ``wait = 0.1``). The rate is piecewise
+    constant, set by each force received. ``wait = inf`` (the default of a
+    :class:`Dexterity` built directly) never waits: ``u = t``. Without a planner (no force
+    received) the user moves on the nominal timeline.
 
 ``read(t)`` is a pure function of ``t`` and of the forces received so far, all random
 parameters being drawn once from a ``numpy.random.Generator`` seeded with ``seed``.
@@ -96,6 +121,10 @@ class Dexterity:
         sigma: σ⊥, spread of the planner's guided samples across ``Fr`` around this user,
             scales (:mod:`hpp_irrt.sampling`): the less precise the user, the wider the
             planner looks around them (SPEC §3, "σ scales with the user's dexterity").
+        wait: the tree's lead ``ℓ_w`` (scales) beyond which the user slows down along the
+            guide, stopping at twice it (see the module docstring); ``inf``: never waits.
+        recovery: τ, time constant (s) of the return to the guide of a user pushed off it
+            by the planner's force; ``inf``: the offset stays (module docstring).
     """
 
     name: str = "custom"
@@ -105,11 +134,13 @@ class Dexterity:
     compliance: float = 1.0
     dwell: float = 0.3
     sigma: float = 0.1
+    wait: float = float("inf")
+    recovery: float = float("inf")
 
     def __post_init__(self) -> None:
-        for key in ("speed", "sigma"):
+        for key in ("speed", "sigma", "wait", "recovery"):
             value = getattr(self, key)
-            if not (np.isfinite(value) and value > 0):
+            if not (value > 0 and (np.isfinite(value) or key in ("wait", "recovery"))):
                 raise DeviceError(f"dexterity {self.name!r}: {key} must be > 0, got {value}")
         for key in ("tremor", "stray", "compliance", "dwell"):
             value = getattr(self, key)
@@ -141,11 +172,20 @@ class Dexterity:
 #: Preset dexterities (lengths in scales). A novice is slow, shaky, wanders several per cent
 #: of the scale off the guide and gets a wide sampling spread; an expert is fast, follows
 #: within a few thousandths (tremor ~0.2 mm RMS at a 1 m scale, NOTES.md) and gets a narrow
-#: one.
+#: one. All watch the tree: they yield to its pull and return to the guide within about a
+#: second (``recovery``), and go back along the guide when the tree lags more than
+#: ``2 × wait`` behind (:data:`WATCHING`).
+WATCHING = {"wait": 0.1, "recovery": 1.0}
 DEXTERITIES: dict[str, Dexterity] = {
-    "novice": Dexterity("novice", 0.08, 8e-4, 0.04, compliance=0.5, dwell=0.6, sigma=0.15),
-    "medium": Dexterity("medium", 0.15, 4e-4, 0.015, compliance=1.0, dwell=0.3, sigma=0.10),
-    "expert": Dexterity("expert", 0.25, 2e-4, 0.004, compliance=2.0, dwell=0.15, sigma=0.07),
+    "novice": Dexterity(
+        "novice", 0.08, 8e-4, 0.04, compliance=0.5, dwell=0.6, sigma=0.15, **WATCHING
+    ),
+    "medium": Dexterity(
+        "medium", 0.15, 4e-4, 0.015, compliance=1.0, dwell=0.3, sigma=0.10, **WATCHING
+    ),
+    "expert": Dexterity(
+        "expert", 0.25, 2e-4, 0.004, compliance=2.0, dwell=0.15, sigma=0.07, **WATCHING
+    ),
 }
 
 
@@ -200,7 +240,8 @@ class SimulatedUser(Device):
             are multiplied by (:mod:`hpp_irrt.scale`).
 
     Attributes:
-        speed, tremor_rms, stray_rms: the dexterity's in problem units (× ``problem_scale``).
+        speed, tremor_rms, stray_rms, wait_lead: the dexterity's in problem units
+            (× ``problem_scale``).
 
     Raises:
         DeviceError: bad guide shape, waypoint out of bounds (naming it), unknown dexterity,
@@ -229,12 +270,13 @@ class SimulatedUser(Device):
         self.speed = dexterity.speed * self.problem_scale
         self.tremor_rms = dexterity.tremor * self.problem_scale
         self.stray_rms = dexterity.stray * self.problem_scale
+        self.wait_lead = dexterity.wait * self.problem_scale
         self.compliance = float(self.dexterity.compliance if compliance is None else compliance)
         if not (np.isfinite(self.compliance) and self.compliance >= 0):
             raise DeviceError(f"compliance must be >= 0 (1/s), got {compliance}")
         if not (np.isfinite(start_delay) and start_delay >= 0):
             raise DeviceError(f"start_delay must be >= 0 s, got {start_delay}")
-        self.has_force_output = self.compliance > 0
+        self.has_force_output = self.compliance > 0 or np.isfinite(self.wait_lead)
         self.start_delay = float(start_delay)
         self.seed = seed
         self.waypoints = self._check_guide(guide)
@@ -245,10 +287,13 @@ class SimulatedUser(Device):
             rng, weights, self.tremor_rms, TREMOR_BAND, TREMOR_COMPONENTS, False
         )
         self._stray = _Oscillator(rng, weights, self.stray_rms, STRAY_BAND, STRAY_COMPONENTS, True)
-        # compliance: forces as (device time from which they apply, force, offset then)
+        # forces as (device time from which they apply, force, offset then, guide clock
+        # then, guide clock rate)
         self._force_t: list[float] = []
         self._force_f: list[np.ndarray] = []
         self._force_c: list[np.ndarray] = []
+        self._force_u: list[float] = []
+        self._force_rate: list[float] = []
         self._last_read: float | None = None
         self.forces_received = 0
         self.start()
@@ -333,23 +378,43 @@ class SimulatedUser(Device):
         return self._tremor(t)
 
     def stray(self, t: float) -> np.ndarray:
-        """``e(t)·s(t)``, tangent vector (problem units, rad)."""
-        e = self.envelope(t)
+        """``e(u(t))·s(t)``, tangent vector (problem units, rad)."""
+        e = self.envelope(self.guide_time(t))
         return e * self._stray(t) if e > 0 else np.zeros(self.space.nv)
+
+    def _segment(self, t: float) -> tuple[int, float]:
+        """The force segment in effect at ``t`` and the time since it began."""
+        k = max(bisect.bisect_right(self._force_t, t) - 1, 0)
+        return k, max(t - self._force_t[k], 0.0)
 
     def drift(self, t: float) -> np.ndarray:
         """``c(t)``, the integrated compliance offset at device time ``t``."""
-        k = bisect.bisect_right(self._force_t, t) - 1
-        k = max(k, 0)
-        dt = max(t - self._force_t[k], 0.0)
-        return self._force_c[k] + self.compliance * dt * self._force_f[k]
+        k, dt = self._segment(t)
+        tau = self.dexterity.recovery
+        if not np.isfinite(tau):
+            return self._force_c[k] + self.compliance * dt * self._force_f[k]
+        settled = self.compliance * tau * self._force_f[k]  # where a constant force leads
+        return settled + (self._force_c[k] - settled) * np.exp(-dt / tau)
+
+    def guide_time(self, t: float) -> float:
+        """``u(t)``, the guide clock: ``t`` for a user who never waits for the tree."""
+        k, dt = self._segment(t)
+        u = self._force_u[k] + self._force_rate[k] * dt
+        return u if self._force_rate[k] >= 1.0 else min(max(u, 0.0), self._end)
+
+    def pace(self, force: np.ndarray) -> float:
+        """``du/dt`` under the force ``Fa``: ``clip(2 − ‖W·Fa‖/ℓ_w, −1, 1)``."""
+        if not np.isfinite(self.wait_lead):
+            return 1.0
+        lead = float(np.linalg.norm(self.space.tangent_weights * force))
+        return min(max(2.0 - lead / self.wait_lead, -1.0), 1.0)
 
     def configuration_at(self, t: float) -> np.ndarray:
         """``q(t)`` — a pure function of ``t`` and the forces received so far."""
         offset = self.tremor(t) + self.stray(t)
         if self.compliance > 0:
             offset = offset + self.drift(t)
-        q = self.space.integrate(self.nominal(t), offset)
+        q = self.space.integrate(self.nominal(self.guide_time(t)), offset)
         m = self.space.vector_mask
         q[m] = np.clip(q[m], self.space.lower[m], self.space.upper[m])
         return q
@@ -360,6 +425,8 @@ class SimulatedUser(Device):
         self._force_t = [0.0]
         self._force_f = [np.zeros(self.space.nv)]
         self._force_c = [np.zeros(self.space.nv)]
+        self._force_u = [0.0]
+        self._force_rate = [1.0]
         self._last_read = None
         self.forces_received = 0
 
@@ -372,8 +439,9 @@ class SimulatedUser(Device):
         return DeviceSample(t, self.configuration_at(t))
 
     def send_force(self, force: np.ndarray) -> None:
-        """Receive ``Fa`` (tangent vector): drift along it from the last read's time on."""
-        if self.compliance <= 0:
+        """Receive ``Fa`` (tangent vector): drift along it, and pace the guide clock by it,
+        from the last read's time on."""
+        if self.compliance <= 0 and not np.isfinite(self.wait_lead):
             return
         f = np.asarray(force, dtype=float).ravel()
         if f.shape != (self.space.nv,):
@@ -382,10 +450,14 @@ class SimulatedUser(Device):
             log.warning("simulated user: ignoring a non-finite force %s", f.tolist())
             return
         t = max(self._last_read or 0.0, self._force_t[-1])
+        rate = self.pace(f)
         if t == self._force_t[-1]:
             self._force_f[-1] = f  # replaces a force that never acted
+            self._force_rate[-1] = rate
         else:
             self._force_c.append(self.drift(t))
+            self._force_u.append(min(self.guide_time(t), self._end))
             self._force_t.append(t)
             self._force_f.append(f)
+            self._force_rate.append(rate)
         self.forces_received += 1

@@ -295,3 +295,88 @@ def test_sigma_grows_as_dexterity_falls_and_absolute_values_convert():
     d = m.with_absolute({"speed": 30.0, "stray": 2.0, "dwell": 1.0, "sigma": 5.0}, scale=100.0)
     assert (d.speed, d.stray, d.dwell, d.sigma) == pytest.approx((0.3, 0.02, 1.0, 0.05))
     assert d.tremor == m.tremor and d.name == "medium"
+
+
+def test_a_waiting_user_stops_while_the_tree_lags_and_resumes_when_it_catches_up(ff, guide):
+    patient = QUIET.with_(wait=0.1)
+    user = SimulatedUser(ff, guide, patient, start_delay=0.0)
+    never = SimulatedUser(ff, guide, QUIET, start_delay=0.0)
+    assert user.has_force_output and not never.has_force_output
+    lagging = np.array([0.0, 0.0, 0.2, 0.0, 0.0, 0.0])  # the tree 0.2 away: 2 × 0.1, stops
+    near = np.array([0.0, 0.05, 0.0, 0.0, 0.0, 0.0])  # within 0.1: full speed
+    halfway = np.array([0.15, 0.0, 0.0, 0.0, 0.0, 0.0])  # 1.5 × 0.1: half speed
+    assert (user.pace(lagging), user.pace(near)) == (0.0, 1.0)
+    assert user.pace(halfway) == pytest.approx(0.5)
+    # rotations count through the metric: 0.5 rad at weight 0.2 is a lead of 0.1
+    assert user.pace(np.array([0.0, 0.0, 0.0, 0.0, 0.75, 0.0])) == pytest.approx(0.5)
+    user.read(1.0)
+    user.send_force(lagging)
+    stopped = user.read(2.0).q
+    np.testing.assert_allclose(stopped, never.configuration_at(1.0), atol=1e-12)
+    assert user.guide_time(2.0) == pytest.approx(1.0)
+    user.send_force(halfway)
+    assert user.guide_time(4.0) == pytest.approx(2.0)
+    user.read(4.0)
+    user.send_force(near)
+    assert user.guide_time(5.0) == pytest.approx(3.0)  # resumed at full speed
+    np.testing.assert_allclose(user.read(5.0).q, never.configuration_at(3.0), atol=1e-12)
+    # stuck far behind (3 × 0.1 and more): it goes back along the guide, not before its start
+    stuck = np.array([0.0, 0.0, 0.0, 1.75, 0.0, 0.0])  # 1.75 rad at weight 0.2: lead 0.35
+    assert user.pace(stuck) == -1.0
+    user.send_force(stuck)
+    assert user.guide_time(6.0) == pytest.approx(2.0)
+    np.testing.assert_allclose(user.configuration_at(6.0), never.configuration_at(2.0), atol=1e-12)
+    assert user.guide_time(100.0) == 0.0
+    user.read(6.0)
+    user.send_force(near)
+    # a pure function of the forces received: earlier times give what they gave
+    np.testing.assert_allclose(user.configuration_at(2.0), stopped, atol=1e-12)
+    # it reaches the end of the guide later by the time it waited (2 s) and went back
+    # (1 s back, 1 s to come again), and holds the last point
+    end = never.duration + 4.0
+    assert ff.distance(user.configuration_at(end), guide[-1]) < 1e-12
+    assert ff.distance(user.configuration_at(end - 0.5), guide[-1]) > 1e-3
+    # a user who never waits ignores the lead: u = t whatever the force
+    never.read(1.0)
+    never.send_force(lagging)
+    assert never.guide_time(3.0) == 3.0
+    with pytest.raises(DeviceError, match="wait must be > 0"):
+        Dexterity("x", wait=0.0)
+
+
+def test_waiting_is_relative_to_the_problem_scale(guide):
+    centimetre = space_of("freeflyer", 100.0, weight=20.0)
+    scaled = guide.copy()
+    scaled[:, :3] *= 100
+    user = SimulatedUser(centimetre, scaled, QUIET.with_(wait=0.1), problem_scale=100.0)
+    assert user.wait_lead == pytest.approx(10.0)
+    assert user.pace(np.array([15.0, 0, 0, 0, 0, 0])) == pytest.approx(0.5)
+
+
+def test_a_recovering_user_yields_to_a_force_and_returns_to_the_guide(ff, guide):
+    k, tau = 1.0, 0.5
+    user = SimulatedUser(ff, guide[:1], QUIET.with_(recovery=tau), compliance=k)
+    f = np.array([0.1, -0.05, 0.0, 0.0, 0.0, 0.4])
+    user.read(1.0)
+    user.send_force(f)
+    # first order toward k·τ·f: a hand that yields to the force, not one that keeps drifting
+    for dt in (0.25, 0.5, 2.0, 10.0):
+        expected = k * tau * f * (1.0 - np.exp(-dt / tau))
+        np.testing.assert_allclose(
+            ff.difference(guide[0], user.configuration_at(1.0 + dt)), expected, atol=1e-9
+        )
+    user.read(11.0)
+    user.send_force(np.zeros(6))  # the force stops: back to the guide
+    offset = ff.difference(guide[0], user.configuration_at(11.0 + 3.0))
+    np.testing.assert_allclose(offset, k * tau * f * np.exp(-3.0 / tau), atol=1e-9)
+    # without recovery (inf) the offset is the integral of the force, and it stays
+    keeper = SimulatedUser(ff, guide[:1], QUIET, compliance=k)
+    keeper.read(1.0)
+    keeper.send_force(f)
+    keeper.read(2.0)
+    keeper.send_force(np.zeros(6))
+    np.testing.assert_allclose(
+        ff.difference(guide[0], keeper.configuration_at(14.0)), k * f, atol=1e-9
+    )
+    with pytest.raises(DeviceError, match="recovery must be > 0"):
+        Dexterity("x", recovery=-1.0)
