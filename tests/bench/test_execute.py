@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import json
 import sys
+from dataclasses import asdict
 
 import pytest
 
 from hpp_irrt.bench import execute
 from hpp_irrt.bench.execute import ExecutionOptions, execute_run
 from hpp_irrt.bench.spec import PlannerId, ProblemConfig, RunSpec
+from hpp_irrt.devices import DEXTERITIES
 
 from .conftest import assert_solved_on_the_problem
 
@@ -67,3 +70,12 @@ def test_ompl_run_on_the_same_problem():
     # easy validates continuously: OMPL runs margin-free at its resolution, not certified
     checked = (row["validation"], row["resolution"], row["security_margin"], row["certified"])
     assert checked == ("discretized", 0.01, 0.0, False)
+
+
+def test_an_irrt_row_records_every_parameter_of_its_simulated_user():
+    spec = RunSpec(ProblemConfig("easy"), PlannerId("ours", "irrt"), 0, 5.0, user="expert")
+    row = execute_run(spec.to_dict(), {})
+    assert row["status"] == "solved", row.get("failure")
+    extra = row["extra"] if isinstance(row["extra"], dict) else json.loads(row["extra"])
+    assert extra["user"] == asdict(DEXTERITIES["expert"])
+    assert extra["user"]["wait"] == 0.1 and extra["user"]["recovery"] == 1.0
