@@ -33,6 +33,7 @@ EXPECTED = {
     "silencer_x100": Expected(certified=True, guide_depth=13.2),
     "silencer_hard": Expected(certified=True, guide_depth=2.7),
     "silencer_tight": Expected(certified=True, guide_depth=2.7),
+    "silencer_tight6": Expected(certified=True, guide_depth=2.7),
 }
 
 
