@@ -298,6 +298,7 @@ def _headline(table, configs, irrt, peers) -> list[str]:
         if not mine or not theirs:
             continue
         best = min(mine, key=lambda x: (x.median_time, -x.success))
+        medium = [x for x in mine if x.label.endswith(":medium")]
         rival = min(theirs, key=lambda x: (x.median_time, -x.success))
         if rival.censored:  # no peer solves half its runs: name the most successful one
             rival = max(theirs, key=lambda x: x.success)
@@ -306,23 +307,33 @@ def _headline(table, configs, irrt, peers) -> list[str]:
             )
         else:
             peer_text = f"{rival.label} {_seconds(rival)} s, {100 * rival.success:.0f} %"
-        rows.append(
-            [
-                c,
-                f"{best.label} {_seconds(best)} s, {100 * best.success:.0f} %",
-                peer_text,
-                str(analysis.speedup(best, rival)),
-            ]
-        )
+        row = [c, f"{best.label} {_seconds(best)} s, {100 * best.success:.0f} %"]
+        if medium:
+            m = min(medium, key=lambda x: (x.median_time, -x.success))
+            row.append(f"{m.label} {_seconds(m)} s, {100 * m.success:.0f} %")
+        else:
+            row.append("-")
+        row += [peer_text, str(analysis.speedup(best, rival))]
+        row.append(str(analysis.speedup(m, rival)) if medium else "-")
+        rows.append(row)
     if not rows:
         return []
+    header = [
+        "configuration",
+        "guided, best planner and user",
+        "guided, medium user",
+        "fastest peer",
+        "ratio, best",
+        "ratio, medium",
+    ]
     return [
-        "### In one table: IRRT's best user level against the fastest peer",
+        "### In one table: the guided planners against the fastest peer",
         "",
-        "Median time to solution (unsolved at the limit) and success rate; the ratio is the "
-        "peer's median ÷ IRRT's (> 1: IRRT faster).",
+        "Median time to solution (unsolved at the limit) and success rate of the best of the "
+        "guided planners (IRRT, BiIRRT) with any user level, and with the medium user; the "
+        "ratios are the peer's median ÷ theirs (> 1: the guided planner is faster).",
         "",
-        *_md_table(["configuration", "IRRT (best level)", "fastest peer", "ratio"], rows),
+        *_md_table(header, rows),
     ]
 
 

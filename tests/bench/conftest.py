@@ -45,7 +45,8 @@ def make_result(
     config: str, label: str, seed: int, solved: bool, time: float = 1.5, parameters: str = "{}"
 ) -> RunResult:
     """A hand-made row (no run) for tests of the exports and the analysis."""
-    planner, _, user = label.partition(":") if label.startswith("irrt") else (label, "", "")
+    guided = label.split(":")[0] in ("irrt", "birrt")
+    planner, _, user = label.partition(":") if guided else (label, "", "")
     library = planner.split(":")[0] if ":" in planner else "ours"
     return RunResult(
         key=f"{config}-{label}-{seed}",

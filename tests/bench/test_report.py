@@ -54,3 +54,26 @@ def test_device_loop_table_gives_the_loops_cpu_share_and_marks_runs_without_it()
     expert = next(line for line in lines if line.startswith("| irrt:expert"))
     assert medium.split("|")[1:-1][-1].strip() == "0.25"  # median of 0.2 and 0.3
     assert expert.split("|")[1:-1][-1].strip() == "-"
+
+
+def test_headline_gives_the_best_guided_planner_and_the_medium_user_against_the_fastest_peer():
+    """The issue's targets are for the medium user: the headline gives it beside the best
+    guided planner and user, with both ratios to the fastest peer."""
+    from hpp_irrt.bench.analysis import cells
+    from hpp_irrt.bench.report import _headline
+
+    def runs(label, times):
+        return [make_result("hard", label, s, True, t) for s, t in enumerate(times)]
+
+    results = (
+        runs("irrt:expert", [0.5, 0.5, 0.5])
+        + runs("irrt:medium", [3.0, 3.0, 3.0])
+        + runs("birrt:medium", [1.5, 1.5, 1.5])
+        + runs("ompl:RRT", [4.5, 4.5, 4.5])  # under the rows' 5 s limit
+    )
+    irrt = ["irrt:expert", "irrt:medium", "birrt:medium"]
+    lines = _headline(cells(results), ["hard"], irrt, ["ompl:RRT"])
+    assert "guided, medium user" in lines[4] and "ratio, medium" in lines[4]
+    row = [x.strip() for x in next(x for x in lines if x.startswith("| hard")).split("|")[1:-1]]
+    assert row[1].startswith("irrt:expert 0.5") and row[2].startswith("birrt:medium 1.5")
+    assert row[3].startswith("ompl:RRT 4.5") and row[4] == "9.00×" and row[5] == "3.00×"
