@@ -20,7 +20,7 @@ import logging
 import os
 import sys
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 from .execute import ExecutionOptions, execute_run
@@ -123,6 +123,7 @@ class Campaign:
         start = time.perf_counter()
         availability = check_config(self.config, self.options.execution.hpp_python)
         self.check_folder()
+        availability = self._with_recorded_peers(availability)
         pending, done = self.plan(availability)
         total = len(pending) + done
         log.info("%d runs: %d done already, %d to run", total, done, len(pending))
@@ -202,6 +203,27 @@ class Campaign:
         sessions.append(info)
         file.write_text(json.dumps(sessions, indent=1))
         return str(info["commit"])
+
+    def _with_recorded_peers(self, availability: Availability) -> Availability:
+        """``availability`` with the peers that cannot run now but whose every run of the
+        campaign is finished (a report rewritten without ``--hpp-python``): not skipped, and
+        their versions as ``peers.json`` recorded them when they ran."""
+        runs = self.config.runs()
+        back = {
+            p
+            for p in availability.skipped
+            if all(self.store.file(r.key).exists() for r in runs if str(r.planner) == p)
+        }
+        if not back:
+            return availability
+        file = self.out / "peers.json"
+        recorded = json.loads(file.read_text()).get("versions", {}) if file.exists() else {}
+        versions = dict(availability.versions)
+        for library in {p.split(":")[0] for p in back}:
+            if library not in versions and library in recorded:
+                versions[library] = recorded[library]
+        skipped = {p: why for p, why in availability.skipped.items() if p not in back}
+        return replace(availability, skipped=skipped, versions=versions)
 
     def _write_meta(self, availability: Availability) -> None:
         meta = {"skipped": availability.skipped, "versions": availability.versions}

@@ -129,3 +129,30 @@ def test_report_and_exports_are_written(tmp_path):
         pd = pytest.importorskip("pandas")
         assert len(pd.read_parquet(tmp_path / "results.parquet")) == summary.total
     assert list((tmp_path / "plots").glob("*.png"))
+
+
+def test_a_report_rewritten_without_a_peer_keeps_its_recorded_runs_and_versions(tmp_path, no_peers):
+    """`--report-only` without `--hpp-python`: HPP cannot run now, but its runs are in the
+    folder; the report and peers.json keep them as run (with the versions recorded when they
+    ran), not as skipped."""
+    import dataclasses
+
+    from hpp_irrt.bench.results import RunStore
+
+    from .conftest import make_result
+
+    config = small_config(planners=("rrt", "hpp:BiRRTPlanner"), seeds=(0,))
+    Campaign(config, local_options(tmp_path)).run()
+    spec = next(r for r in config.runs() if str(r.planner) == "hpp:BiRRTPlanner")
+    RunStore(tmp_path).save(
+        dataclasses.replace(make_result("easy", "hpp:BiRRTPlanner", 0, True), key=spec.key)
+    )
+    hpp = {"versions": {"hpp-core": "9.0.2"}, "planners": ["BiRRTPlanner"]}
+    (tmp_path / "peers.json").write_text(json.dumps({"skipped": {}, "versions": {"hpp": hpp}}))
+    summary = Campaign(config, local_options(tmp_path, report=None)).run()
+    assert summary.executed == 0 and "hpp:BiRRTPlanner" not in summary.skipped
+    peers = json.loads((tmp_path / "peers.json").read_text())
+    assert peers["versions"]["hpp"] == hpp and "hpp:BiRRTPlanner" not in peers["skipped"]
+    text = (tmp_path / "README.md").read_text()
+    assert "| HPP venv | hpp-core 9.0.2 |" in text
+    assert "**Skipped** `hpp:BiRRTPlanner`" not in text
