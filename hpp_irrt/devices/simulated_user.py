@@ -61,7 +61,11 @@ Waiting for the tree — a user who watches the roadmap
     A person guiding the planner sees the tree (or feels ``Fa`` pull harder) and does not
     run far ahead of it. The user's progress along the guide runs on a *guide clock*
     ``u(t)`` (``g`` and ``e`` are evaluated at ``u``, not ``t``) whose rate falls with the
-    lead ``ℓ = ‖W·Fa‖``, the metric distance to the centre of mass of the nearest nodes::
+    lead ``ℓ = ‖W·(Fa + c)‖``, the metric distance from the guide point (where the user
+    means to be) to the centre of mass of the nearest nodes — ``Fa`` is measured from the
+    hand, which the pull has moved by ``c`` toward the tree; measured from the hand, a
+    compliant user (an expert settles 2/3 of the way to the nodes) would see a third of
+    the real lead and run on far ahead of a stuck tree::
 
         du/dt = clip(2 − ℓ/ℓ_w, −1, 1),     ℓ_w = wait·s,   0 ≤ u ≤ end of the guide
 
@@ -402,11 +406,13 @@ class SimulatedUser(Device):
         u = self._force_u[k] + self._force_rate[k] * dt
         return u if self._force_rate[k] >= 1.0 else min(max(u, 0.0), self._end)
 
-    def pace(self, force: np.ndarray) -> float:
-        """``du/dt`` under the force ``Fa``: ``clip(2 − ‖W·Fa‖/ℓ_w, −1, 1)``."""
+    def pace(self, force: np.ndarray, drift: np.ndarray | None = None) -> float:
+        """``du/dt`` under the force ``Fa`` received with the compliance offset ``c`` (the
+        hand's pull toward the tree, default none): ``clip(2 − ‖W·(Fa + c)‖/ℓ_w, −1, 1)``."""
         if not np.isfinite(self.wait_lead):
             return 1.0
-        lead = float(np.linalg.norm(self.space.tangent_weights * force))
+        lead_vector = force if drift is None else force + drift
+        lead = float(np.linalg.norm(self.space.tangent_weights * lead_vector))
         return min(max(2.0 - lead / self.wait_lead, -1.0), 1.0)
 
     def configuration_at(self, t: float) -> np.ndarray:
@@ -450,7 +456,7 @@ class SimulatedUser(Device):
             log.warning("simulated user: ignoring a non-finite force %s", f.tolist())
             return
         t = max(self._last_read or 0.0, self._force_t[-1])
-        rate = self.pace(f)
+        rate = self.pace(f, self.drift(t) if self.compliance > 0 else None)
         if t == self._force_t[-1]:
             self._force_f[-1] = f  # replaces a force that never acted
             self._force_rate[-1] = rate

@@ -344,6 +344,31 @@ def test_a_waiting_user_stops_while_the_tree_lags_and_resumes_when_it_catches_up
         Dexterity("x", wait=0.0)
 
 
+def test_a_pulled_user_measures_the_tree_lead_from_the_guide_not_from_the_hand(ff, guide):
+    """An expert settles 2/3 of the way to the nodes it is pulled to: ``Fa`` from the hand
+    shows a third of the real lead, and such a user used to run far ahead of a stuck tree."""
+    pulled = SimulatedUser(
+        ff, guide, QUIET.with_(wait=0.1, recovery=1.0), compliance=2.0, start_delay=0.0
+    )
+    fa = np.array([0.0, 0.0, 0.08, 0.0, 0.0, 0.0])  # the nodes 0.08 from the hand
+    assert pulled.pace(fa) == 1.0  # within the 0.1 lead: full speed, if the hand were on the guide
+    pulled.read(1.0)
+    pulled.send_force(fa)
+    pulled.read(11.0)
+    drift = pulled.drift(11.0)  # settled at k·τ·Fa: 0.16 toward the nodes
+    np.testing.assert_allclose(drift, 2.0 * fa, atol=1e-4)
+    # the tree is 0.24 from the guide point: beyond 2 × 0.1, so the user goes back
+    assert pulled.pace(fa, drift) == pytest.approx(2.0 - 0.24 / 0.1, abs=1e-3)
+    pulled.send_force(fa)
+    u = pulled.guide_time(11.0)
+    assert pulled.guide_time(12.0) == pytest.approx(u - 0.4, abs=1e-3)
+    # a user who ignores the pull (no compliance) measures the lead from the hand, on the guide
+    still = SimulatedUser(ff, guide, QUIET.with_(wait=0.1), start_delay=0.0)
+    still.read(1.0)
+    still.send_force(fa)
+    assert still.guide_time(3.0) == pytest.approx(3.0)
+
+
 def test_waiting_is_relative_to_the_problem_scale(guide):
     centimetre = space_of("freeflyer", 100.0, weight=20.0)
     scaled = guide.copy()
