@@ -34,6 +34,7 @@ EXPECTED = {
     "silencer_hard": Expected(certified=True, guide_depth=2.7),
     "silencer_tight": Expected(certified=True, guide_depth=2.7),
     "silencer_tight6": Expected(certified=True, guide_depth=2.7),
+    "silencer_tight7": Expected(certified=True, guide_depth=2.7),
 }
 
 
