@@ -52,8 +52,8 @@ def run_ours(spec: RunSpec, problem: Problem) -> dict[str, Any]:
         from ..planners import INTERACTIVE_PLANNERS
         from ..session import InteractiveSession, interaction_options
 
-        device = make_device("simulated", problem, spec.user, spec.seed)
-        dexterity = problem_dexterity(problem, spec.user)
+        dexterity = problem_dexterity(problem, spec.user)  # the preset with [guide]'s overrides
+        device = make_device("simulated", problem, dexterity, spec.seed)
         options = interaction_options(
             problem, dexterity, INTERACTIVE_PLANNERS[spec.planner.name].Options
         )
