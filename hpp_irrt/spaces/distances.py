@@ -4,19 +4,16 @@ A :class:`Distance` is a part of a problem, like its steering method: planners r
 nodes with it (``NEAREST``), label nodes with their distance to the goal, and pick the
 ``p`` nodes nearest to the user. It may be asymmetric — ``d(a → b)`` is the cost of going
 from ``a`` to ``b`` — and it comes with a *lower-bounding embedding* when it has one: a map
-``e`` to a Euclidean space with ``min(‖e(a) − e(b)‖, ‖m(e(a)) − e(b)‖) ≤ min(d(a → b),
-d(b → a))``, ``m`` the embedding's *mirror* (the other sign of a quaternion; none for most
-distances), which lets :mod:`hpp_irrt.spaces.nearest` answer exact nearest-neighbour queries
-through a KD-tree.
+``e`` to a Euclidean space with ``‖e(a) − e(b)‖ ≤ min(d(a → b), d(b → a))``, which lets
+:mod:`hpp_irrt.spaces.nearest` answer exact nearest-neighbour queries through a KD-tree.
 
 :class:`WeightedDistance` (m)
     ``d² = ‖W·(q1 ⊖ q0)‖²``, ``W = diag(1 for translations, w for rotations)``: for a rigid
     body ``d² = ‖Δp‖² + w²θ²``, θ the angle of the relative rotation and ``w`` the rotation
     weight in metres per radian. Symmetric. Embedding: ``W·x`` on vector coordinates,
-    ``2w·a`` on a unit quaternion ``a`` taken with ``a_w ≥ 0`` (``±a`` is one rotation:
-    ``min ‖2w(a ∓ b)‖² = 8w²(1 − |a·b|) ≤ w²θ²``, the mirror ``−a`` gives the other sign,
-    and it lies at least ``2w·|a_w|`` from every embedded point), ``w·(cos, sin)`` on an
-    angle (``2w²(1 − cos Δθ) ≤ w²Δθ²``).
+    ``2w·a`` on a unit quaternion ``a`` (both signs stored by the index, since ``±a`` is one
+    rotation: ``min ‖2w(a ∓ b)‖² = 8w²(1 − |a·b|) ≤ w²θ²``), ``w·(cos, sin)`` on an angle
+    (``2w²(1 − cos Δθ) ≤ w²Δθ²``).
 
 :class:`ForwardDistance` (m, planar roots only; paper §4.1)
     The displacement ``Δp`` is read in the body frame of ``q0`` (forward ``f``, lateral
@@ -92,17 +89,11 @@ class Distance(ABC):
         """``d(a → B[j])`` for every row of ``B``."""
         return self._broadcast(np.asarray(a, dtype=float)[None, :], np.atleast_2d(B))
 
-    def embedding(self, Q: np.ndarray) -> np.ndarray | None:
-        """Lower-bounding Euclidean embedding of the rows of ``Q``, one point each (with its
-        :meth:`mirror`, module docstring), or ``None`` when the distance has none (the
-        nearest-neighbour search is then a brute-force scan, O(N) distance evaluations per
-        query)."""
-        return None
-
-    def mirror(self, E: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-        """The mirror images ``m(e)`` of embedded points ``E`` and their *gaps*: every
-        embedded point lies at least ``gap`` from ``m(e)``, so a query whose best distance
-        is below its gap need not search the mirror. ``None``: the embedding needs none."""
+    def embedding(self, Q: np.ndarray, all_signs: bool) -> tuple[np.ndarray, np.ndarray] | None:
+        """Lower-bounding Euclidean embedding of ``Q``: ``(points, rows)`` — with both signs of
+        a quaternion when ``all_signs`` (``rows`` maps points back to ``Q``) — or ``None``
+        when the distance has none (the nearest-neighbour search is then a brute-force scan,
+        O(N) distance evaluations per query)."""
         return None
 
     def lower_pairwise(self, A: np.ndarray, B: np.ndarray) -> np.ndarray | None:
@@ -134,11 +125,8 @@ class ReversedDistance(Distance):
     def _broadcast(self, A, B):
         return self.base._broadcast(B, A)
 
-    def embedding(self, Q):
-        return self.base.embedding(Q)
-
-    def mirror(self, E):
-        return self.base.mirror(E)
+    def embedding(self, Q, all_signs):
+        return self.base.embedding(Q, all_signs)
 
     def lower_pairwise(self, A, B):
         low = self.base.lower_pairwise(B, A)
@@ -235,25 +223,21 @@ class WeightedDistance(Distance):
             low += 2.0 * w2 * (1.0 - A[:, iq : iq + 2] @ B[:, iq : iq + 2].T)
         return np.maximum(low, 0.0)
 
-    def embedding(self, Q):
+    def embedding(self, Q, all_signs):
         if len(self._so3) > 1:
-            return None  # 2^k mirrors for k quaternions: not worth it
+            return None  # 2^k sign copies for k quaternions: not worth it
         Q = np.atleast_2d(Q)
         w = self.rotation_weight
         parts = [Q[:, self._vector_idx] * self._vector_w]
         parts += [w * Q[:, iq : iq + 2] for iq in self._so2]
-        if self._so3:  # last: the quaternion (x, y, z, w) with w >= 0
-            quat = Q[:, self._so3[0] : self._so3[0] + 4]
-            sign = np.where(quat[:, 3] < 0.0, -2.0 * w, 2.0 * w)
-            parts.append(quat * sign[:, None])
-        return np.hstack(parts)
-
-    def mirror(self, E):
+        rows = np.arange(len(Q))
         if not self._so3:
-            return None
-        M = E.copy()
-        M[:, -4:] *= -1.0  # the other sign, w <= 0: at least |w| from the half-space w >= 0
-        return M, np.abs(E[:, -1])
+            return np.hstack(parts), rows
+        quat = 2.0 * w * Q[:, self._so3[0] : self._so3[0] + 4]
+        plus = np.hstack([*parts, quat])
+        if not all_signs:
+            return plus, rows
+        return np.vstack([plus, np.hstack([*parts, -quat])]), np.concatenate([rows, rows])
 
     def describe(self) -> dict[str, Any]:
         return {"kind": self.kind, "rotation_weight": self.rotation_weight}
@@ -324,10 +308,10 @@ class ForwardDistance(Distance):
         low = m * m * (diff * diff).sum(-1) + 2.0 * self.rotation_weight**2 * (1.0 - cos)
         return np.maximum(low, 0.0)
 
-    def embedding(self, Q):
+    def embedding(self, Q, all_signs):
         Q = np.atleast_2d(Q)
         m = min(1.0, self.backward, self.lateral)
-        return np.hstack([m * Q[:, :2], self.rotation_weight * Q[:, 2:4]])
+        return np.hstack([m * Q[:, :2], self.rotation_weight * Q[:, 2:4]]), np.arange(len(Q))
 
     def describe(self) -> dict[str, Any]:
         return {

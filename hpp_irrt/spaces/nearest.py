@@ -10,15 +10,6 @@ Answers are exact, equal to a brute-force scan. The scan itself (small trees, an
 nodes) computes exact distances only where a cheap lower bound (dot products) does not rule
 a node out.
 
-Quaternions: ``±a`` is one rotation, so a node's embedded point has a *mirror* (the other
-sign, :meth:`~hpp_irrt.spaces.distances.Distance.mirror`). A block of up to
-``mirrored_blocks`` nodes holds both (one search per query); a larger block holds one point
-per node (``a_w ≥ 0``) — half the points, and in 7-D a KD-tree query over the antipodal
-doubled set costs about three times one over the half — and is searched for a query's mirror
-only after every block has answered, when the query's best distance still exceeds the
-mirror's gap (``2w·|a_w|``: no node of the half-space is nearer to the mirror). On a
-100 k-node tree of ``hole`` this takes 0.85 of the time of mirrored blocks, the same answers.
-
 Growing trees: the logarithmic method (Bentley & Saxe 1980). Nodes go to a small buffer
 searched by brute force; a full buffer becomes a KD-tree block, which absorbs the blocks
 before it while the last of them is at most ``merge_ratio`` (``r``) times its size
@@ -46,20 +37,12 @@ from .distances import Distance
 
 
 class _Block:
-    """A KD-tree over the embedded nodes ``[start, stop)``; with their mirror images too
-    when ``mirrored`` (a query then needs one search, not two)."""
+    """A KD-tree over the embedded nodes ``[start, stop)``."""
 
-    def __init__(
-        self, distance: Distance, nodes: np.ndarray, start: int, stop: int, mirrored: bool
-    ) -> None:
+    def __init__(self, distance: Distance, nodes: np.ndarray, start: int, stop: int) -> None:
+        points, rows = distance.embedding(nodes[start:stop], all_signs=True)
         self.start, self.stop = start, stop
-        points = distance.embedding(nodes[start:stop])
-        self.owner = np.arange(start, stop)  # node index of each embedded point
-        mirror = distance.mirror(points) if mirrored else None
-        self.mirrored = mirror is not None
-        if self.mirrored:
-            points = np.vstack([points, mirror[0]])
-            self.owner = np.concatenate([self.owner, self.owner])
+        self.owner = rows + start  # node index of each embedded point
         self.kd = cKDTree(points, balanced_tree=False, compact_nodes=False)
 
     @property
@@ -76,18 +59,10 @@ class NearestNeighbours:
         k: embedded neighbours fetched per query and block in a first KD-tree call.
         merge_ratio: a new block absorbs the one before it while that one is at most this
             many times its size (>= 1; module docstring).
-        mirrored_blocks: blocks of up to this many nodes also hold their mirror images (a
-            quaternion's other sign), larger ones one point per node (module docstring);
-            default ``64 × buffer``.
     """
 
     def __init__(
-        self,
-        distance: Distance,
-        buffer: int = 512,
-        k: int = 4,
-        merge_ratio: float = 4.0,
-        mirrored_blocks: int | None = None,
+        self, distance: Distance, buffer: int = 512, k: int = 4, merge_ratio: float = 4.0
     ) -> None:
         if not merge_ratio >= 1.0:
             raise ValueError(f"merge_ratio must be >= 1, got {merge_ratio}")
@@ -95,9 +70,8 @@ class NearestNeighbours:
         self.buffer = int(buffer)
         self.k = int(k)
         self.merge_ratio = float(merge_ratio)
-        self.enabled = distance.embedding(np.zeros((1, distance.space.nq))) is not None
+        self.enabled = distance.embedding(np.zeros((1, distance.space.nq)), False) is not None
         self._blocks: list[_Block] = []
-        self.mirrored_blocks = 64 * self.buffer if mirrored_blocks is None else mirrored_blocks
 
     @property
     def indexed(self) -> int:
@@ -112,8 +86,7 @@ class NearestNeighbours:
             stop = start + self.buffer
             while self._blocks and self._blocks[-1].size <= self.merge_ratio * (stop - start):
                 start = self._blocks.pop().start
-            mirrored = stop - start <= self.mirrored_blocks
-            self._blocks.append(_Block(self.distance, nodes, start, stop, mirrored))
+            self._blocks.append(_Block(self.distance, nodes, start, stop))
 
     def _scan(self, Q: np.ndarray, nodes: np.ndarray, offset: int) -> tuple[np.ndarray, np.ndarray]:
         """Brute force: exact distances where a cheap lower bound does not rule a node out."""
@@ -147,35 +120,25 @@ class NearestNeighbours:
         self._refresh(nodes)
         if not self._blocks:
             return self._scan(Q, nodes, 0)
-        embedded = self.distance.embedding(Q)
+        embedded, _ = self.distance.embedding(Q, all_signs=False)
         if self.indexed < len(nodes):
             idx, best = self._scan(Q, nodes[self.indexed :], self.indexed)
         else:
             idx, best = np.zeros(len(Q), dtype=np.int64), np.full(len(Q), np.inf)
-        every = np.arange(len(Q))
         for block in self._blocks:  # the largest first: its answers bound the others' search
-            self._search_block(block, embedded, every, Q, nodes, idx, best)
-        mirror = self.distance.mirror(embedded)
-        if mirror is not None:  # the other sign, in the blocks that do not hold it
-            images, gap = mirror
-            for block in self._blocks:
-                todo = np.flatnonzero(gap <= best * (1 + 1e-9) + 1e-12)
-                if not block.mirrored and todo.size:
-                    self._search_block(block, images, todo, Q, nodes, idx, best)
+            self._search_block(block, embedded, Q, nodes, idx, best)
         return idx, best
 
     def _search_block(
         self,
         block: _Block,
         embedded: np.ndarray,
-        todo: np.ndarray,
         Q: np.ndarray,
         nodes: np.ndarray,
         idx: np.ndarray,
         best: np.ndarray,
     ) -> None:
-        """Improve ``idx`` / ``best`` (in place) at the queries ``todo`` with the nodes of
-        ``block``, the queries embedded as ``embedded`` (their points or their mirrors).
+        """Improve ``idx`` / ``best`` (in place) with the nodes of ``block``.
 
         The ``k`` nearest embedded points of each query get exact distances; a query is
         settled once its ``k``-th embedded distance is at least its best exact distance
@@ -186,7 +149,7 @@ class NearestNeighbours:
         distance bounds the KD-tree's search (points beyond it cannot be nearer), which
         makes the blocks after the first nearly free."""
         points = len(block.owner)
-        k = min(self.k, points)
+        todo, k = np.arange(len(Q)), min(self.k, points)
         while todo.size:
             bound = best[todo].max() * (1 + 1e-9) + 1e-12  # inf until every query has one
             e, p = block.kd.query(embedded[todo], k=k, distance_upper_bound=bound)
@@ -213,23 +176,20 @@ class NearestNeighbours:
         self._refresh(nodes)
         if not self._blocks:
             return self._k_best(np.arange(n), self.distance.from_many(nodes, q), k)
-        embedded = self.distance.embedding(q[None, :])
-        mirror = self.distance.mirror(embedded)
-        images = [embedded[0]] if mirror is None else [embedded[0], mirror[0][0]]
+        embedded, _ = self.distance.embedding(q[None, :], all_signs=False)
         pool = [np.arange(self.indexed, n)]
         for block in self._blocks:
             m = min(2 * k, len(block.owner))
-            for point in images[:1] if block.mirrored else images:
-                _, points = block.kd.query(point, k=m)
-                pool.append(block.owner[np.atleast_1d(points)])
+            _, points = block.kd.query(embedded[0], k=m)
+            pool.append(block.owner[np.atleast_1d(points)])
         candidates = np.unique(np.concatenate(pool))
         d = self.distance.from_many(nodes[candidates], q)
         radius = np.partition(d, k - 1)[k - 1] if len(d) >= k else np.inf
         pool = [candidates]
         for block in self._blocks:
-            for point in images[:1] if block.mirrored else images:
-                found = block.kd.query_ball_point(point, radius * (1 + 1e-9) + 1e-12)
-                pool.append(block.owner[np.asarray(found, dtype=np.int64)])
+            pool.append(
+                block.owner[block.kd.query_ball_point(embedded[0], radius * (1 + 1e-9) + 1e-12)]
+            )
         candidates = np.unique(np.concatenate(pool)).astype(np.int64)
         return self._k_best(candidates, self.distance.from_many(nodes[candidates], q), k)
 

@@ -69,28 +69,10 @@ def test_embedding_bounds_the_distance_from_below(apartment):
     rng = np.random.default_rng(5)
     A, B = space.sample(rng, 2000), space.sample(rng, 2000)
     for distance in (space.metric, ForwardDistance(space), ForwardDistance(space, 0.4, 1.5, 0.8)):
-        ea, eb = distance.embedding(A), distance.embedding(B)
-        assert distance.mirror(ea) is None  # no quaternion: one point per configuration
+        ea, _ = distance.embedding(A, False)
+        eb, _ = distance.embedding(B, False)
         low = np.linalg.norm(ea - eb, axis=1)
         assert np.all(low <= np.minimum(distance.rows(A, B), distance.rows(B, A)) + 1e-12)
-
-
-def test_a_quaternion_embedding_and_its_mirror_bound_the_distance_from_below(hole):
-    """One point per configuration (the quaternion with w >= 0); the nearer of the point and
-    its mirror (the other sign) bounds the distance, and the mirror keeps its gap."""
-    distance = hole.space.metric
-    rng = np.random.default_rng(6)
-    A, B = hole.space.sample(rng, 4000), hole.space.sample(rng, 4000)
-    B[:2000] = hole.space.integrates(A[:2000], 0.05 * rng.normal(size=(2000, 6)))  # near pairs
-    ea, eb = distance.embedding(A), distance.embedding(B)
-    assert ea.shape == (4000, 7) and np.all(ea[:, -1] >= 0) and np.all(eb[:, -1] >= 0)
-    images, gap = distance.mirror(ea)
-    near, far = np.linalg.norm(ea - eb, axis=1), np.linalg.norm(images - eb, axis=1)
-    d = distance.rows(A, B)
-    assert np.all(np.minimum(near, far) <= d + 1e-12)
-    assert np.any(far < near)  # the mirror is needed: some pairs are nearer through it
-    assert np.all(far >= gap - 1e-12)
-    np.testing.assert_allclose(gap, 2 * distance.rotation_weight * np.abs(A[:, 6]))
 
 
 @pytest.mark.parametrize("bad", [{"backward": 0}, {"lateral": -1}, {"rotation_weight": np.nan}])

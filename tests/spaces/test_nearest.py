@@ -19,16 +19,14 @@ def _brute(distance, nodes, Q):
     return D.argmin(axis=0), D.min(axis=0)
 
 
-@pytest.mark.parametrize("mirrored", [None, 0])
-def test_clustered_nodes_and_far_queries_match_brute_force(hole, mirrored):
+def test_clustered_nodes_and_far_queries_match_brute_force(hole):
     """A tree-like cluster of nodes queried from far away: the embedded k nearest do not
-    settle the query at once, the search asks again with more neighbours (blocks holding
-    the quaternions' mirror images, or not)."""
+    settle the query at once, the search asks again with more neighbours."""
     space = hole.space
     rng = np.random.default_rng(11)
     centre = space.sample(rng, 1)[0]
     nodes = space.integrates(np.repeat(centre[None, :], 6000, 0), rng.normal(size=(6000, 6)) * 0.05)
-    nn = NearestNeighbours(space.metric, buffer=256, mirrored_blocks=mirrored)
+    nn = NearestNeighbours(space.metric, buffer=256)
     for n in (300, 1100, 3000, 6000):  # several blocks, and a buffer, at each size
         Q = np.concatenate([space.sample(rng, 40), nodes[rng.integers(0, n, 8)]])
         idx, dist = nn.nearest(Q, nodes[:n])
@@ -36,33 +34,6 @@ def test_clustered_nodes_and_far_queries_match_brute_force(hole, mirrored):
         np.testing.assert_array_equal(dist, brute_dist)
         np.testing.assert_array_equal(idx, brute_idx)
     assert len(nn._blocks) > 1
-
-
-def test_blocks_without_mirror_images_find_nodes_through_the_other_sign(hole):
-    """Large blocks hold one point per node (the quaternion with w >= 0): nodes stored with
-    either sign, queries on the hemisphere's rim (w near 0) and with w < 0, and k-nearest
-    queries all give brute force's answers, with and without mirror images."""
-    space = hole.space
-    rng = np.random.default_rng(15)
-    nodes = space.sample(rng, 5000)
-    nodes[::2, 3:7] *= -1.0  # the same rotations, the other sign for half of them
-    Q = space.sample(rng, 60)
-    Q[:20, 6] *= 1e-3  # w near 0: the mirror is as near as the point
-    Q[:20, 3:7] /= np.linalg.norm(Q[:20, 3:7], axis=1)[:, None]
-    Q[20:40, 3:7] *= -1.0
-    brute_idx, brute_dist = _brute(space.metric, nodes, Q)
-    for mirrored in (0, 10**9):
-        nn = NearestNeighbours(space.metric, buffer=200, mirrored_blocks=mirrored)
-        idx, dist = nn.nearest(Q, nodes)
-        assert all(b.mirrored == (mirrored > 0) for b in nn._blocks)
-        np.testing.assert_array_equal(dist, brute_dist)
-        np.testing.assert_array_equal(idx, brute_idx)
-        for q in Q[::6]:
-            k_idx, k_dist = nn.k_nearest(q, 12, nodes)
-            d = space.metric.from_many(nodes, q)
-            order = np.lexsort((np.arange(len(nodes)), d))[:12]
-            np.testing.assert_array_equal(k_idx, order)
-            np.testing.assert_array_equal(k_dist, d[order])
 
 
 def test_duplicate_nodes_answer_the_lowest_index(hole):
