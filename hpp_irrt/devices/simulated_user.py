@@ -456,12 +456,13 @@ class SimulatedUser(Device):
             log.warning("simulated user: ignoring a non-finite force %s", f.tolist())
             return
         t = max(self._last_read or 0.0, self._force_t[-1])
-        rate = self.pace(f, self.drift(t) if self.compliance > 0 else None)
+        c = self.drift(t)  # zero for a user without compliance
+        rate = self.pace(f, c)
         if t == self._force_t[-1]:
             self._force_f[-1] = f  # replaces a force that never acted
             self._force_rate[-1] = rate
         else:
-            self._force_c.append(self.drift(t))
+            self._force_c.append(c)
             self._force_u.append(min(self.guide_time(t), self._end))
             self._force_t.append(t)
             self._force_f.append(f)
