@@ -41,6 +41,7 @@ LENGTH_UNITS = {
     "silencer_tight": 1.0,
     "silencer_tight6": 1.0,
     "silencer_tight7": 1.0,
+    "silencer_luggage": 1.0,
     "hole_x100": 0.01,
     "silencer_x100": 0.01,
 }

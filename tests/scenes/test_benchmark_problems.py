@@ -22,6 +22,8 @@ class Expected:
     guide_depth: float
     #: its smallest clearance when collision free
     guide_clearance: float = 0.0
+    #: most waypoints of the guide: a few per narrow passage
+    guide_waypoints: int = 12
 
 
 EXPECTED = {
@@ -35,6 +37,7 @@ EXPECTED = {
     "silencer_tight": Expected(certified=True, guide_depth=2.7),
     "silencer_tight6": Expected(certified=True, guide_depth=2.7),
     "silencer_tight7": Expected(certified=True, guide_depth=2.7),
+    "silencer_luggage": Expected(certified=True, guide_depth=9.8, guide_waypoints=22),
 }
 
 
@@ -90,7 +93,7 @@ def test_reference_is_collision_free_margin_free_at_1_mm(name, verify):
 def test_guide_is_a_sketch_from_start_to_goal(name, verify):
     problem = load_problem(name)
     guide = problem.guide
-    assert guide is not None and 2 <= len(guide) <= 12  # a few waypoints
+    assert guide is not None and 2 <= len(guide) <= EXPECTED[name].guide_waypoints
     assert problem.space.distance(guide[0], problem.q_start) < 1e-9
     assert problem.space.distance(guide[-1], problem.q_goal) < 1e-9
     mm = _mm(verify, name)
