@@ -11,11 +11,13 @@ metric), ``e = W·Fr / ‖W·Fr‖`` the direction of ``Fr`` and ``σ∥ = √(�
 
 σ⊥ follows the user's dexterity and the problem's size (SPEC §3)
     ``σ⊥ = dexterity.sigma × scale`` (:meth:`SamplingOptions.for_user`): the user's spread in
-    units of the problem's interaction scale (:mod:`hpp_irrt.scale`) — 0.15 for a novice,
-    0.10 medium, 0.07 expert (:data:`~hpp_irrt.devices.DEXTERITIES`): the less precise the
-    user, the wider the planner looks around them. An interactive session sets it from its
-    device's dexterity; ``SamplingOptions()`` keeps the absolute 0.1 of a metre-sized problem
-    for planners built directly.
+    units of the problem's interaction scale (:mod:`hpp_irrt.scale`) — 0.045 for a novice,
+    0.03 medium, 0.02 expert (:data:`~hpp_irrt.devices.DEXTERITIES`): the less precise the
+    user, the wider the planner looks around them. The spreads are of the order of the
+    user's straying: a wider one aims most extensions of a tree in a narrow passage across
+    its walls. An interactive session sets it from its device's dexterity;
+    ``SamplingOptions()`` keeps the medium user's 0.03 of a metre-sized problem for planners
+    built directly.
 
 A fraction of samples is uniform (as RRT's, with its goal bias) so that the planner stays
 probabilistically complete and can leave the parts of the user's path that collide: with
@@ -46,7 +48,7 @@ class SamplingOptions:
     """
 
     uniform_fraction: float = 0.1
-    sigma: float = 0.1
+    sigma: float = 0.03
     stretch: float = 1.0
     gain: float = 1.0
 

@@ -32,7 +32,7 @@ Relative defaults (× scale; angles, times, rates in 1/s and forces in N are not
     simulated user speed (novice/medium/expert) ``Dexterity.speed``             0.08/0.15/0.25 /s
     tremor RMS                                  ``Dexterity.tremor``            8/4/2 ×10⁻⁴
     straying RMS                                ``Dexterity.stray``             0.04/0.015/0.004
-    sampling spread σ⊥ around the user          ``Dexterity.sigma``             0.15/0.10/0.07
+    sampling spread σ⊥ around the user          ``Dexterity.sigma``             0.045/0.03/0.02
     tree lead the user waits at (stops at 2×)   ``Dexterity.wait``              0.1
     goal distance ε_d of the label weights      ``ForceOptions.at_scale``       0.05
     keyboard, gamepad, SpaceMouse x/y/z speeds  ``*Options.speeds``             0.2 /s
@@ -72,12 +72,13 @@ USER_SETTINGS: dict[str, str] = {
     "compliance": "rate of drift along the planner's force, 1/s (>= 0)",
     "recovery": "time constant of the return to the guide once a force stops, s (> 0)",
     "wait": "the tree's lead beyond which the user slows down to wait for it, problem units (> 0)",
+    "patience": "time the user waits for a stuck tree before backing off to show the way, s (> 0)",
 }
 
 #: Of those, the ones measured in problem units (divided by the scale to be relative).
 USER_LENGTHS = ("speed", "tremor", "stray", "sigma", "wait")
 
-_POSITIVE = ("speed", "sigma", "wait", "recovery")
+_POSITIVE = ("speed", "sigma", "wait", "recovery", "patience")
 
 
 def problem_scale(radius: float, lower: np.ndarray, upper: np.ndarray) -> float:

@@ -153,7 +153,7 @@ def test_a_session_sets_sigma_from_the_users_dexterity(pair):
         sigmas[level] = session.options.sampling.sigma
         assert session.loop_options.max_jump == pytest.approx(0.5 * copy.scale)
     assert sigmas["novice"] > sigmas["medium"] > sigmas["expert"]  # σ grows as dexterity falls
-    assert sigmas["medium"] == pytest.approx(0.1 * copy.scale)
+    assert sigmas["medium"] == pytest.approx(0.03 * copy.scale)
     # a device that does not know its user: medium, unless the session is told
     keyboard = make_device("keyboard", copy, widget=_Widget())
     assert InteractiveSession(copy, keyboard).options.sampling.sigma == sigmas["medium"]

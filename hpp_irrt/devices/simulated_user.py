@@ -73,9 +73,19 @@ Waiting for the tree — a user who watches the roadmap
     the guide beyond it (full speed back from ``3ℓ_w``): a user who sees the tree stuck
     behind goes back to show the way again from where it is, and hovers about ``2ℓ_w``
     ahead of it until it follows (the presets: ``wait = 0.1``). The rate is piecewise
-    constant, set by each force received. ``wait = inf`` (the default of a
-    :class:`Dexterity` built directly) never waits: ``u = t``. Without a planner (no force
-    received) the user moves on the nominal timeline.
+    constant, set by each force received.
+
+    A user who has hovered (``du/dt < ½``) for ``patience`` seconds backs off: full speed
+    back along the guide until the lead is under ``ℓ_w`` (or the guide's start), then on
+    again by the rule above. Hovering at ``2ℓ_w`` is an equilibrium — the user stops where
+    the lead stops the clock, and a tree stuck at a narrow passage stays stuck, its
+    guided samples all drawn around the same point. Showing the way again from the tree
+    sweeps them along the guide between the two (the presets: ``patience = 3`` s; ``inf``,
+    the default of a :class:`Dexterity` built directly, never backs off).
+
+    ``wait = inf`` (the default of a :class:`Dexterity` built directly) never waits:
+    ``u = t``. Without a planner (no force received) the user moves on the nominal
+    timeline.
 
 ``read(t)`` is a pure function of ``t`` and of the forces received so far, all random
 parameters being drawn once from a ``numpy.random.Generator`` seeded with ``seed``.
@@ -129,6 +139,8 @@ class Dexterity:
             guide, stopping at twice it (see the module docstring); ``inf``: never waits.
         recovery: τ, time constant (s) of the return to the guide of a user pushed off it
             by the planner's force; ``inf``: the offset stays (module docstring).
+        patience: seconds of hovering (waiting for the tree) after which the user backs off
+            along the guide to show the way again (module docstring); ``inf``: never.
     """
 
     name: str = "custom"
@@ -137,14 +149,16 @@ class Dexterity:
     stray: float = 0.015
     compliance: float = 1.0
     dwell: float = 0.3
-    sigma: float = 0.1
+    sigma: float = 0.03
     wait: float = float("inf")
     recovery: float = float("inf")
+    patience: float = float("inf")
 
     def __post_init__(self) -> None:
-        for key in ("speed", "sigma", "wait", "recovery"):
+        unbounded = ("wait", "recovery", "patience")
+        for key in ("speed", "sigma", *unbounded):
             value = getattr(self, key)
-            if not (value > 0 and (np.isfinite(value) or key in ("wait", "recovery"))):
+            if not (value > 0 and (np.isfinite(value) or key in unbounded)):
                 raise DeviceError(f"dexterity {self.name!r}: {key} must be > 0, got {value}")
         for key in ("tremor", "stray", "compliance", "dwell"):
             value = getattr(self, key)
@@ -176,19 +190,24 @@ class Dexterity:
 #: Preset dexterities (lengths in scales). A novice is slow, shaky, wanders several per cent
 #: of the scale off the guide and gets a wide sampling spread; an expert is fast, follows
 #: within a few thousandths (tremor ~0.2 mm RMS at a 1 m scale, NOTES.md) and gets a narrow
-#: one. All watch the tree: they yield to its pull and return to the guide within about a
-#: second (``recovery``), and go back along the guide when the tree lags more than
-#: ``2 × wait`` behind (:data:`WATCHING`).
-WATCHING = {"wait": 0.1, "recovery": 1.0}
+#: one. The spreads are about the user's straying, not the scale: a wide spread (they were
+#: 0.15/0.10/0.07, 7× the medium user's straying) aims most extensions of a tree in a narrow
+#: passage across its walls — measured on ``hole`` 0.24 (IRRT medium solved 4 of 8 in 60 s at
+#: 0.10, 8 of 8 within 6.3 s at 0.03) and ``silencer_luggage`` (5 of 8, then 7 of 8 within
+#: 34.4 s, the user's own pace). All watch the tree: they yield to its pull and return to
+#: the guide within about a second (``recovery``), go back along the guide when the tree
+#: lags more than ``2 × wait`` behind, and back off to show the way again after hovering
+#: for ``patience`` seconds (:data:`WATCHING`).
+WATCHING = {"wait": 0.1, "recovery": 1.0, "patience": 3.0}
 DEXTERITIES: dict[str, Dexterity] = {
     "novice": Dexterity(
-        "novice", 0.08, 8e-4, 0.04, compliance=0.5, dwell=0.6, sigma=0.15, **WATCHING
+        "novice", 0.08, 8e-4, 0.04, compliance=0.5, dwell=0.6, sigma=0.045, **WATCHING
     ),
     "medium": Dexterity(
-        "medium", 0.15, 4e-4, 0.015, compliance=1.0, dwell=0.3, sigma=0.10, **WATCHING
+        "medium", 0.15, 4e-4, 0.015, compliance=1.0, dwell=0.3, sigma=0.03, **WATCHING
     ),
     "expert": Dexterity(
-        "expert", 0.25, 2e-4, 0.004, compliance=2.0, dwell=0.15, sigma=0.07, **WATCHING
+        "expert", 0.25, 2e-4, 0.004, compliance=2.0, dwell=0.15, sigma=0.02, **WATCHING
     ),
 }
 
@@ -406,14 +425,37 @@ class SimulatedUser(Device):
         u = self._force_u[k] + self._force_rate[k] * dt
         return u if self._force_rate[k] >= 1.0 else min(max(u, 0.0), self._end)
 
+    def lead(self, force: np.ndarray, drift: np.ndarray | None = None) -> float:
+        """``ℓ = ‖W·(Fa + c)‖``, the user's lead over the tree from the guide point."""
+        lead_vector = force if drift is None else force + drift
+        return float(np.linalg.norm(self.space.tangent_weights * lead_vector))
+
     def pace(self, force: np.ndarray, drift: np.ndarray | None = None) -> float:
         """``du/dt`` under the force ``Fa`` received with the compliance offset ``c`` (the
         hand's pull toward the tree, default none): ``clip(2 − ‖W·(Fa + c)‖/ℓ_w, −1, 1)``."""
         if not np.isfinite(self.wait_lead):
             return 1.0
-        lead_vector = force if drift is None else force + drift
-        lead = float(np.linalg.norm(self.space.tangent_weights * lead_vector))
-        return min(max(2.0 - lead / self.wait_lead, -1.0), 1.0)
+        return min(max(2.0 - self.lead(force, drift) / self.wait_lead, -1.0), 1.0)
+
+    def _patient_pace(self, t: float, force: np.ndarray, drift: np.ndarray) -> float:
+        """:meth:`pace`, or −1 while backing off after ``patience`` s of hovering."""
+        rate = self.pace(force, drift)
+        if not np.isfinite(self.dexterity.patience):
+            return rate
+        if self.backing:
+            if self.lead(force, drift) > self.wait_lead and self.guide_time(t) > 0.0:
+                return -1.0
+            self.backing, self._hovering_since = False, None
+            return rate
+        if rate >= 0.5:
+            self._hovering_since = None
+        elif self._hovering_since is None:
+            self._hovering_since = t
+        elif t - self._hovering_since >= self.dexterity.patience:
+            self.backing, self._hovering_since = True, None
+            self.backoffs += 1
+            return -1.0
+        return rate
 
     def configuration_at(self, t: float) -> np.ndarray:
         """``q(t)`` — a pure function of ``t`` and the forces received so far."""
@@ -435,6 +477,8 @@ class SimulatedUser(Device):
         self._force_rate = [1.0]
         self._last_read = None
         self.forces_received = 0
+        self.backing, self._hovering_since = False, None
+        self.backoffs = 0
 
     def read(self, t: float) -> DeviceSample | None:
         """The user's configuration at ``t``; ``None`` if ``t`` is not after the last read."""
@@ -457,7 +501,7 @@ class SimulatedUser(Device):
             return
         t = max(self._last_read or 0.0, self._force_t[-1])
         c = self.drift(t)  # zero for a user without compliance
-        rate = self.pace(f, c)
+        rate = self._patient_pace(t, f, c)
         if t == self._force_t[-1]:
             self._force_f[-1] = f  # replaces a force that never acted
             self._force_rate[-1] = rate

@@ -9,6 +9,7 @@ from hpp_irrt.devices.simulated_user import (
     SimulatedUser,
     minimum_jerk,
 )
+from hpp_irrt.sampling import SamplingOptions
 
 from .conftest import se3, space_of
 
@@ -288,7 +289,7 @@ def test_lengths_are_relative_to_the_problem_scale(guide):
 def test_sigma_grows_as_dexterity_falls_and_absolute_values_convert():
     n, m, e = (DEXTERITIES[k] for k in ("novice", "medium", "expert"))
     assert n.sigma > m.sigma > e.sigma > 0
-    assert m.sigma == pytest.approx(0.1)  # SamplingOptions' former constant on a 1 m scale
+    assert m.sigma == pytest.approx(SamplingOptions().sigma)  # the default on a 1 m scale
     with pytest.raises(DeviceError, match="sigma must be > 0"):
         Dexterity("x", sigma=0.0)
     # absolute values (problem units, a [guide] table's) become relative ones
@@ -342,6 +343,49 @@ def test_a_waiting_user_stops_while_the_tree_lags_and_resumes_when_it_catches_up
     assert never.guide_time(3.0) == 3.0
     with pytest.raises(DeviceError, match="wait must be > 0"):
         Dexterity("x", wait=0.0)
+
+
+def _follow_a_stuck_tree(user, space, q_tree, duration, dt=0.05):
+    """The guide clock of ``user`` fed, every ``dt``, the force of a tree stuck at
+    ``q_tree`` (``Fa = q_tree ⊖ q_user``) and the lead it measured then."""
+    times, clock, leads = [], [], []
+    for t in np.arange(dt, duration, dt):
+        q = user.read(t).q
+        fa = space.difference(q, q_tree)
+        user.send_force(fa)
+        times.append(t)
+        clock.append(user.guide_time(t))
+        leads.append(user.lead(fa))
+    return np.array(times), np.array(clock), np.array(leads)
+
+
+def test_a_user_who_waited_in_vain_backs_off_to_show_the_way_again(ff, guide):
+    """Hovering at 2 ℓ_w ahead of a tree that does not follow is an equilibrium; after
+    ``patience`` seconds of it the user goes back along the guide until the tree is within
+    ℓ_w, then comes again — and again while the tree stays stuck."""
+    wait, patience = 0.1, 2.0
+    q_tree = SimulatedUser(ff, guide, QUIET, start_delay=0.0).configuration_at(1.0)
+    patient = SimulatedUser(ff, guide, QUIET.with_(wait=wait, patience=patience), start_delay=0.0)
+    still = SimulatedUser(ff, guide, QUIET.with_(wait=wait), start_delay=0.0)
+    t, u, lead = _follow_a_stuck_tree(patient, ff, q_tree, 20.0)
+    _, u_still, lead_still = _follow_a_stuck_tree(still, ff, q_tree, 20.0)
+    # the user who never loses patience hovers for good about 2 ℓ_w ahead
+    assert still.backoffs == 0 and np.ptp(u_still[t > 5.0]) < 0.05
+    assert lead_still[-1] == pytest.approx(2 * wait, abs=0.02)
+    # the patient one: forward, hovering, back, forward again, several times
+    assert patient.backoffs >= 3
+    du = np.diff(u)
+    back = np.flatnonzero(du < -1e-9)
+    first_back = t[back[0]]
+    hovering = (t < first_back) & (np.concatenate([[1.0], du]) < 0.5 * 0.05)
+    assert t[hovering][-1] - t[hovering][0] >= patience - 0.1  # it waited patience s first
+    # each back-off ends with the tree within ℓ_w (one step of tolerance) and the user on
+    # its way again, never before the start of the guide
+    runs = np.split(back, np.flatnonzero(np.diff(back) > 1) + 1)
+    for run in runs[:-1]:
+        assert lead[run[-1] + 1] <= wait + 0.2 * 0.05
+        assert du[run[-1] + 2] > 0.5 * 0.05
+    assert u.min() >= 0.0 and u.max() < still.guide_time(20.0) + 1e-9
 
 
 def test_a_pulled_user_measures_the_tree_lead_from_the_guide_not_from_the_hand(ff, guide):

@@ -1,9 +1,10 @@
 import numpy as np
 import pytest
 
-from hpp_irrt import IRRT, RRT, IterationLimit, load_problem
+from hpp_irrt import IRRT, RRT, IRRTOptions, IterationLimit, load_problem
 from hpp_irrt.interaction import ReplayedUser, StaticUser, UserState
 from hpp_irrt.planners.extension import Extension
+from hpp_irrt.sampling import SamplingOptions
 from tests.conftest import assert_path_collision_free
 
 
@@ -69,7 +70,8 @@ def test_guidance_fades_where_the_tree_already_is(hole):
     """On a grown tree: where the tree already covers what the user suggests, guided samples
     fade out; where the user leads beyond it, they are back in full, (1 - β); in between
     the share is (1 - β)·ℓ/σ, ℓ the suggestion's distance to the tree (by brute force)."""
-    planner = IRRT(hole, seed=0, user=StaticUser(hole.q_start, activity=0.0))
+    wide = IRRTOptions(sampling=SamplingOptions(sigma=0.1))  # a spread the offsets can span
+    planner = IRRT(hole, wide, seed=0, user=StaticUser(hole.q_start, activity=0.0))
     planner.solve(IterationLimit(800), stop_on_solution=False)  # idle user: RRT's tree
     tree, space = planner.trees[0], hole.space
     nodes = tree.nodes[: len(tree)]
