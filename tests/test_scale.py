@@ -193,7 +193,10 @@ def hole_file(tmp_path: Path, guide_table: str) -> Path:
 
 
 def test_guide_overrides_are_honoured(tmp_path):
-    table = "scale = 2.0\nspeed = 0.5\nsigma = 0.3\n[guide.novice]\nstray = 0.01\ndwell = 2.0"
+    table = (
+        "scale = 2.0\nspeed = 0.5\nsigma = 0.3\npatience = 5.0\n"
+        "[guide.novice]\nstray = 0.01\ndwell = 2.0"
+    )
     # (the level table comes after the waypoints, so appending it is enough)
     problem = load_problem(hole_file(tmp_path, table))
     assert problem.scale == 2.0
@@ -204,6 +207,7 @@ def test_guide_overrides_are_honoured(tmp_path):
     novice = make_device("simulated", problem, "novice")
     assert novice.speed == pytest.approx(0.5) and novice.stray_rms == pytest.approx(0.01)
     assert novice.dexterity.dwell == 2.0
+    assert novice.dexterity.patience == medium.dexterity.patience == 5.0  # a time: not scaled
     assert InteractiveSession(problem, novice).options.sampling.sigma == pytest.approx(0.3)
     # the scale alone moves every relative default
     keyboard = make_device("keyboard", problem, widget=_Widget())
@@ -228,6 +232,7 @@ def test_a_guide_table_may_hold_only_settings(tmp_path):
         ("speed = -1.0", r"\[guide\] speed: mean speed along the guide.*got -1.0"),
         ("speed = 0", r"\[guide\] speed: .*> 0.*got 0"),
         ("sigma = 0.0", r"\[guide\] sigma: .*got 0.0"),
+        ("patience = -3.0", r"\[guide\] patience: time the user waits .*got -3.0"),
         ("tremor = true", r"\[guide\] tremor must be a finite number"),
         ("sped = 1.0", r"\[guide\]: unknown key 'sped'; known: waypoints, scale, speed"),
         ("[guide.meduim]\nspeed = 1.0", r"unknown key 'meduim'"),
