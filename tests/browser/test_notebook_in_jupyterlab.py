@@ -93,7 +93,13 @@ def test_a_person_steers_the_planner_from_the_notebook_with_jupyterlab_defaults(
         time.sleep(1.0)
         page.mouse.up()
         q3 = settled()
-        assert "Python ✓" in status_of(widget)  # the kernel acknowledged the input
+        # the kernel acknowledges the input (waited for: on a loaded machine an
+        # acknowledgement may come a second or two after the user stopped moving)
+        deadline, acknowledged = time.monotonic() + 15.0, status_of(widget)
+        while "Python ✓" not in acknowledged and time.monotonic() < deadline:
+            time.sleep(0.5)
+            acknowledged = status_of(widget)
+        assert "Python ✓" in acknowledged, acknowledged
 
         # a cell that blocks the kernel holds the widget's messages: the widget says so
         kernel.client.execute("import time; time.sleep(4)")
