@@ -443,7 +443,7 @@ class SimulatedUser(Device):
         if not np.isfinite(self.dexterity.patience):
             return rate
         if self.backing:
-            if self.lead(force, drift) > self.wait_lead and self.guide_time(t) > 0.0:
+            if rate < 1.0 and self.guide_time(t) > 0.0:  # lead still over ℓ_w
                 return -1.0
             self.backing, self._hovering_since = False, None
             return rate
