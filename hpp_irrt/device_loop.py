@@ -50,6 +50,7 @@ The log
 from __future__ import annotations
 
 import logging
+import math
 import pickle
 import subprocess
 import threading
@@ -250,18 +251,23 @@ class _Filter:
         m = space.vector_mask
         self.lower = np.where(m, space.lower - options.bounds_margin, -np.inf)
         self.upper = np.where(m, space.upper + options.bounds_margin, np.inf)
+        self._lower, self._upper = self.lower.tolist(), self.upper.tolist()
+        self._rotations = [(b.iq, b.nq) for b in space.blocks if b.kind in ("so3", "so2")]
 
     def verdict(self, q) -> str:
-        """'' if acceptable, else the reason for rejecting it."""
+        """'' if acceptable, else the reason for rejecting it (in scalar arithmetic: this
+        runs every tick, on a handful of numbers)."""
         q = np.asarray(q, dtype=float)
         if q.shape != (self.space.nq,):
             return "wrong size"
-        if not np.all(np.isfinite(q)):
+        values = q.tolist()
+        if not all(math.isfinite(x) for x in values):
             return "nan"
-        if np.any(q < self.lower) or np.any(q > self.upper):
+        bounds = zip(values, self._lower, self._upper, strict=True)
+        if any(x < lo or x > hi for x, lo, hi in bounds):
             return "out of range"
-        for b in self.space.blocks:
-            if b.kind in ("so3", "so2") and abs(np.linalg.norm(q[b.iq : b.iq + b.nq]) - 1.0) > 1e-3:
+        for iq, nq in self._rotations:
+            if abs(math.sqrt(sum(x * x for x in values[iq : iq + nq])) - 1.0) > 1e-3:
                 return "not a rotation"
         if self.history and self.space.distance(self.history[-1][1], q) > self.options.max_jump:
             return "jump"
@@ -300,7 +306,7 @@ class _Filter:
     def activity(self, t: float) -> float:
         if self.stale:
             return 0.0
-        return float(np.clip(1.0 - (t - self.last_motion) / self.options.idle_timeout, 0.0, 1.0))
+        return min(max(1.0 - (t - self.last_motion) / self.options.idle_timeout, 0.0), 1.0)
 
 
 class _LogStream:

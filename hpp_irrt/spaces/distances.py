@@ -31,6 +31,7 @@ from ``a`` to ``b`` — and it comes with a *lower-bounding embedding* when it h
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING, Any
 
@@ -189,8 +190,37 @@ class WeightedDistance(Distance):
                 self.tangent_weights[b.iv : b.iv + b.nv] = w
         self._vector_idx = np.flatnonzero(self.vector_mask)
         self._vector_w = self.vector_weights[self._vector_idx]
+        self._vector_pairs = list(
+            zip(self._vector_idx.tolist(), self._vector_w.tolist(), strict=True)
+        )
         self._so3 = [b.iq for b in blocks if b.kind == "so3"]
         self._so2 = [b.iq for b in blocks if b.kind == "so2"]
+
+    def __call__(self, a: np.ndarray, b: np.ndarray) -> float:
+        """``d(a → b)`` of two configurations: :meth:`_broadcast`'s formula in scalar
+        arithmetic (equal to rounding), since numpy's per-call cost dominates at this size
+        and a device loop calls it twice a tick."""
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        if a.shape != (self.space.nq,) or b.shape != (self.space.nq,):
+            return super().__call__(a, b)
+        x, y = a.tolist(), b.tolist()
+        d2 = 0.0
+        for i, w in self._vector_pairs:
+            d = (y[i] - x[i]) * w
+            d2 += d * d
+        w2 = self.rotation_weight**2
+        for iq in self._so3:
+            qa, qb = x[iq : iq + 4], y[iq : iq + 4]
+            s = -1.0 if sum(u * v for u, v in zip(qa, qb, strict=True)) < 0.0 else 1.0
+            minus = math.sqrt(sum((u - s * v) ** 2 for u, v in zip(qa, qb, strict=True)))
+            plus = math.sqrt(sum((u + s * v) ** 2 for u, v in zip(qa, qb, strict=True)))
+            theta = 4.0 * math.atan2(minus, plus)
+            d2 += w2 * theta * theta
+        for iq in self._so2:
+            ca, sa, cb, sb = x[iq], x[iq + 1], y[iq], y[iq + 1]
+            theta = math.atan2(ca * sb - sa * cb, ca * cb + sa * sb)
+            d2 += w2 * theta * theta
+        return math.sqrt(d2)
 
     def norms(self, V: np.ndarray) -> np.ndarray:
         """Weighted norms of tangent vectors (rows of ``V``)."""

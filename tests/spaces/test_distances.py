@@ -86,3 +86,19 @@ def test_forward_distance_needs_a_planar_root():
         load_problem("easy", distance="forward")
     with pytest.raises(ProblemError, match="unknown distance"):
         load_problem("easy", distance="manhattan")
+
+
+@pytest.mark.parametrize("name", ["hole", "apartment"])
+def test_the_scalar_weighted_distance_is_the_batched_one(name):
+    """``d(a, b)`` of two configurations (scalar arithmetic, the device loop's) equals the
+    batched formula, on random pairs, near pairs and near-antipodal rotations."""
+    space = load_problem(name).space
+    distance = make_distance(space, {"kind": "weighted"})
+    rng = np.random.default_rng(7)
+    A = space.sample(rng, 500)
+    near = space.integrates(A, 1e-7 * rng.standard_normal((500, space.nv)))
+    axes = np.eye(space.nv)[rng.integers(0, space.nv, 500)]
+    half_turn = space.integrates(A, np.pi * 0.999 * axes)
+    for B in (space.sample(rng, 500), near, half_turn):
+        scalar = np.array([distance(a, b) for a, b in zip(A, B, strict=True)])
+        np.testing.assert_allclose(scalar, distance.rows(A, B), rtol=1e-12, atol=1e-15)
