@@ -249,9 +249,9 @@ class _Filter:
         self.last_accepted_t = 0.0
         self.stale = False
         m = space.vector_mask
-        self.lower = np.where(m, space.lower - options.bounds_margin, -np.inf)
-        self.upper = np.where(m, space.upper + options.bounds_margin, np.inf)
-        self._lower, self._upper = self.lower.tolist(), self.upper.tolist()
+        # the accepted range per coordinate, as lists: verdict() compares in scalar arithmetic
+        self._lower = np.where(m, space.lower - options.bounds_margin, -np.inf).tolist()
+        self._upper = np.where(m, space.upper + options.bounds_margin, np.inf).tolist()
         self._rotations = [(b.iq, b.nq) for b in space.blocks if b.kind in ("so3", "so2")]
 
     def verdict(self, q) -> str:
