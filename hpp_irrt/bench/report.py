@@ -119,7 +119,8 @@ def render(
         "",
     ]
     out += _machine_section(sessions, availability, results)
-    out += _setup_section(results, config, configs, labels)
+    concurrency = _concurrency(sessions)
+    out += _setup_section(results, config, configs, labels, concurrency)
     out += _key_ratios(results, table, configs, labels, irrt, peers)
     out += ["## Success rates", "", "Share of runs that returned a path within the limit.", ""]
     out += _md_table(
@@ -143,7 +144,7 @@ def render(
     )
     out += _recheck_section(results, table, configs, labels)
     out += _lengths_section(table, configs, labels)
-    out += _device_section(results, irrt)
+    out += _device_section(results, irrt, concurrency)
     out += _figures_section(figures, base)
     out += _exports_section(folder, base, availability)
     out += _cluster_section()
@@ -196,7 +197,17 @@ def _runs_per_commit(results: list[RunResult]) -> str:
     return "; ".join(parts)
 
 
-def _setup_section(results, config, configs, labels) -> list[str]:
+def _concurrency(sessions: list[dict]) -> str:
+    """How many runs shared the machine, in words, from the sessions' executors."""
+    workers = sorted({s.get("workers") for s in sessions if s.get("workers")})
+    if not workers:
+        return "an unrecorded number of concurrent runs"
+    if workers == [1]:
+        return "one run at a time"
+    return " or ".join(str(w) for w in workers) + " concurrent runs"
+
+
+def _setup_section(results, config, configs, labels, concurrency: str) -> list[str]:
     limits = ", ".join(f"`{c}` {config.limit_for(_config_of(results, c)):g} s" for c in configs)
     return [
         "## Setup: the same problem for every planner",
@@ -223,11 +234,11 @@ def _setup_section(results, config, configs, labels) -> list[str]:
         "(`‖Δp‖ + w·θ`, the L1 form of our `√(‖Δp‖² + w²θ²)`), its range is our "
         "`extend_step`; HPP keeps its defaults (steering method, extension).",
         "- Each run is its own process with its own seed (OMPL and HPP get `seed + 1`: "
-        "both treat 0 as 1), one thread of collision checking; as many concurrent runs as "
-        "cores. IRRT runs add the simulated user's device-loop process (1 kHz), as in "
-        "interactive use. Times are the planner's own (not process start or loading). "
-        "Timings come from a shared VM: other processes' load is recorded per run "
-        "(`load_at_start` in the table's `extra`).",
+        "both treat 0 as 1), one thread of collision checking; "
+        f"{concurrency} (the executor row above). IRRT runs add the simulated user's "
+        "device-loop process (1 kHz), as in interactive use. Times are the planner's own "
+        "(not process start or loading). Timings come from a shared VM: other processes' "
+        "load is recorded per run (`load_at_start` in the table's `extra`).",
         "- Every returned path is **re-checked** by hpp-irrt's checker with *no* margin "
         "every `resolution / 10` (HPP's paths at samples of its own `Path.eval`).",
         _load_line(results),
@@ -480,7 +491,7 @@ def _lengths_section(table, configs, labels) -> list[str]:
     return out + _md_table(["configuration", *labels], rows)
 
 
-def _device_section(results, irrt) -> list[str]:
+def _device_section(results, irrt, concurrency: str) -> list[str]:
     if not irrt:
         return []
     rows = []
@@ -502,7 +513,7 @@ def _device_section(results, irrt) -> list[str]:
     return [
         "## IRRT: the simulated user's device loop",
         "",
-        "Target 1 kHz, in its own process while the planner runs (two runs share the cores). "
+        f"Target 1 kHz, in its own process while the planner runs ({concurrency}). "
         "CPU: the loop's own CPU time ÷ its duration, the share of a core it takes from the "
         "planners (`-`: not recorded by the runs' version).",
         "",

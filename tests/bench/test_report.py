@@ -48,12 +48,23 @@ def test_device_loop_table_gives_the_loops_cpu_share_and_marks_runs_without_it()
             extra=json.dumps({"loop_rate_hz": 850.0, "period_p99_ms": 4.5}),
         ),
     ]
-    lines = _device_section(results, ["irrt:medium", "irrt:expert"])
+    lines = _device_section(results, ["irrt:medium", "irrt:expert"], "2 concurrent runs")
     assert "median CPU (cores)" in next(line for line in lines if line.startswith("| IRRT user"))
     medium = next(line for line in lines if line.startswith("| irrt:medium"))
     expert = next(line for line in lines if line.startswith("| irrt:expert"))
     assert medium.split("|")[1:-1][-1].strip() == "0.25"  # median of 0.2 and 0.3
     assert expert.split("|")[1:-1][-1].strip() == "-"
+
+
+def test_the_report_says_how_many_runs_shared_the_machine_as_the_sessions_ran_them():
+    """The setup and the device-loop text follow the sessions' executors (a campaign run one
+    at a time must not say that two runs shared the cores)."""
+    from hpp_irrt.bench.report import _concurrency
+
+    assert _concurrency([{"workers": 1}]) == "one run at a time"
+    assert _concurrency([{"workers": 2}, {"workers": 2}]) == "2 concurrent runs"
+    assert _concurrency([{"workers": 2}, {"workers": 1}]) == "1 or 2 concurrent runs"
+    assert _concurrency([{}]) == "an unrecorded number of concurrent runs"
 
 
 def test_headline_gives_the_best_guided_planner_and_the_medium_user_against_the_fastest_peer():
