@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import shlex
 from datetime import datetime
 from pathlib import Path
 
@@ -56,6 +57,23 @@ def _load_machine(folder: Path) -> list[dict]:
         except json.JSONDecodeError:
             pass
     return [machine_info()]
+
+
+def _resume_command(recorded: str, folder: Path) -> str:
+    """The campaign's command with ``--out`` the folder this report is about: what resumes
+    it (the recorded ``--out`` may be a scratch folder the results were copied from)."""
+    if not recorded:
+        return "hpp-irrt bench ..."
+    try:
+        words = shlex.split(recorded)
+    except ValueError:  # an unbalanced quote: quote it as recorded
+        return recorded
+    for k, word in enumerate(words):
+        if word == "--out" and k + 1 < len(words):
+            words[k + 1] = str(folder)
+        elif word.startswith("--out="):
+            words[k] = f"--out={folder}"
+    return shlex.join(words)
 
 
 def _rel(target: Path, start: Path) -> str:
@@ -114,7 +132,7 @@ def render(
         "## Command",
         "",
         "```sh",
-        (machine.get("command") or command or "hpp-irrt bench ...").replace(" --", " \\\n  --"),
+        _resume_command(machine.get("command") or command, folder).replace(" --", " \\\n  --"),
         "```",
         "",
     ]

@@ -67,6 +67,23 @@ def test_the_report_says_how_many_runs_shared_the_machine_as_the_sessions_ran_th
     assert _concurrency([{}]) == "an unrecorded number of concurrent runs"
 
 
+def test_the_reports_command_resumes_the_campaign_in_the_folder_it_describes():
+    """A campaign run in a scratch folder and copied elsewhere: the report's command names
+    the folder of the report (what resumes it), every other argument as recorded."""
+    from pathlib import Path
+
+    from hpp_irrt.bench.report import _resume_command
+
+    ran = "hpp-irrt bench --problems hole:hole_size=0.3 --seeds 0:10 --out /tmp/camp/x -q"
+    assert _resume_command(ran, Path("benchmarks/results/x")) == (
+        "hpp-irrt bench --problems hole:hole_size=0.3 --seeds 0:10 --out benchmarks/results/x -q"
+    )
+    assert _resume_command("hpp-irrt bench --out=/tmp/a", Path("b c")) == (
+        "hpp-irrt bench '--out=b c'"
+    )
+    assert _resume_command("", Path("x")) == "hpp-irrt bench ..."
+
+
 def test_headline_gives_the_best_guided_planner_and_the_medium_user_against_the_fastest_peer():
     """The issue's targets are for the medium user: the headline gives it beside the best
     guided planner and user, with both ratios to the fastest peer."""
