@@ -37,7 +37,14 @@ class RandomShortcutOptions:
         rounds: number of rounds (each applies the disjoint valid shortcuts of one call).
         batch_size: candidate shortcuts drawn per round; they are validated by decreasing
             gain, ``group`` at a time, until one is valid.
-        group: candidates validated per batched call.
+        group: candidates validated per batched call. One call a round (``group`` =
+            ``batch_size``, the default) takes less time than several small calls for the
+            same checks: a validation call pays a fixed Python cost per round of its
+            search, whatever its number of edges. ``python benchmarks/shortcut_budget.py
+            --problems apartment,doors,silencer,crate --seeds 0:5 --shares 1,0.5 --groups
+            4,8`` (RRT-Connect's paths; shortcut time ÷ planning time, medians): apartment
+            0.74 against 1.06 with 4, doors 0.52 against 1.01, silencer 0.62 against 0.74,
+            crate 0.27 against 0.43, at the same lengths (within 0.1 %).
         time_limit: seconds; stop earlier when reached (``None``: no limit).
         check_share: with ``optimize(path, planning_checks=N)``, stop once the shortcut has
             spent ``check_share·N`` collision checks (at least ``min_checks``): it then costs
@@ -50,7 +57,7 @@ class RandomShortcutOptions:
 
     rounds: int = 100
     batch_size: int = 16
-    group: int = 4
+    group: int = 16
     time_limit: float | None = None
     check_share: float = 1.0
     min_checks: int = 5000

@@ -68,3 +68,29 @@ def test_a_round_applies_every_disjoint_valid_shortcut_of_its_batched_call(monke
     np.testing.assert_allclose(short.length, path.length - gain, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(short.waypoints[[0, -1]], path.waypoints[[0, -1]])
     assert problem.path_validation.validate(short.local_paths).valid.all()
+
+
+def test_by_default_a_round_validates_all_its_candidates_in_one_batched_call(monkeypatch):
+    """A validation call pays a fixed cost per round of its search whatever its number of
+    edges: the default round makes one call for its whole batch (rounds that find nothing
+    valid too), and the result is still collision free."""
+    from hpp_irrt.optimizers import RandomShortcutOptions
+
+    problem = load_problem("apartment")
+    path = make_planner("rrtconnect", problem, 1).solve(time_limit=30).path
+    validation = problem.path_validation
+    calls = []
+    original = type(validation).validate
+
+    def counted(self, paths, *args, **kwargs):
+        calls.append(len(paths))
+        return original(self, paths, *args, **kwargs)
+
+    monkeypatch.setattr(type(validation), "validate", counted)
+    options = RandomShortcutOptions(rounds=5, greedy=False)
+    assert options.group == options.batch_size
+    short = RandomShortcut(problem, options, 0).optimize(path)
+    assert 1 <= len(calls) <= options.rounds  # one call a round, at most
+    assert short.length <= path.length
+    monkeypatch.undo()
+    assert problem.path_validation.validate(short.local_paths).valid.all()
