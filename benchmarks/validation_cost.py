@@ -14,7 +14,11 @@ Each validation has its own checker (``--threads`` threads, 1 by default so that
 is the algorithm's, not the shared machine's): ``continuous`` (margin 0, certified),
 ``discretized`` certified (its margin ½·resolution·κ, today's former default) and
 ``discretized`` with margin 0 (uncertified). Edges are validated in batches of 32 (a planner's
-round); times are the best of ``--repeat`` interleaved runs. Ratios are continuous over each
+round); times are the best of ``--repeat`` interleaved runs. ``calls/batch``: batched collision
+calls per batch of 32 edges — the rounds of the search (times the margin levels of each
+round, for the continuous validation), each with a fixed Python cost whatever its size: on
+apartment's and doors' extensions, 27–43 for the continuous validation against about 5 for
+the discretized one, where its time per edge goes. Ratios are continuous over each
 discretized variant, measured in the same run. A last table gives what an HPP-style
 distance-bound validation would pay per configuration: ``pin.computeDistances`` against one
 batched boolean check, on the same configurations.
@@ -84,10 +88,14 @@ def validations(problem, threads: int) -> dict:
     }
 
 
-def measure(validation, paths, repeat: int) -> tuple[float, float, np.ndarray]:
-    """(checks per edge, best seconds per edge, valid prefix) in planner-sized batches."""
+def measure(validation, paths, repeat: int) -> tuple[float, float, float, np.ndarray]:
+    """(checks per edge, best seconds per edge, batched collision calls per batch, valid
+    prefix) in planner-sized batches. The calls per batch are the rounds of the validation's
+    search (times the margin levels of a round, for the continuous one): each costs a fixed
+    Python overhead, whatever its size."""
     stats = validation.checker.stats
     best, t = np.inf, None
+    batches = -(-len(paths) // BATCH)
     for _ in range(repeat):
         stats.reset()
         start = time.perf_counter()
@@ -98,7 +106,7 @@ def measure(validation, paths, repeat: int) -> tuple[float, float, np.ndarray]:
             ]
         )
         best = min(best, time.perf_counter() - start)
-    return stats.checks / len(paths), best / len(paths), t
+    return stats.checks / len(paths), best / len(paths), stats.batch_calls / batches, t
 
 
 def distance_cost(problem, paths, threads: int, n: int = 200) -> tuple[float, float]:
@@ -133,7 +141,8 @@ def main() -> None:
     )
     header = (
         f"{'problem':18s} {'edges':8s} {'validation':22s} {'checks/edge':>11s} "
-        f"{'us/edge':>9s} {'valid':>6s} {'mean t/L':>8s} {'checks x':>8s} {'time x':>7s}"
+        f"{'us/edge':>9s} {'calls/batch':>11s} {'valid':>6s} {'mean t/L':>8s} {'checks x':>8s} "
+        f"{'time x':>7s}"
     )
     print(header)
     costs = []
@@ -147,12 +156,12 @@ def main() -> None:
             found = {}
             for label, validation in validations(problem, args.threads).items():
                 found[label] = measure(validation, paths, args.repeat)
-            checks, seconds, _ = found["continuous"]
-            for label, (c, s, t) in found.items():
+            checks, seconds, _, _ = found["continuous"]
+            for label, (c, s, calls, t) in found.items():
                 ratios = "" if label == "continuous" else f"{checks / c:8.2f} {seconds / s:7.2f}"
                 fraction = np.mean(np.where(paths.length > 0, t / paths.length, 1.0))
                 print(
-                    f"{entry:18s} {kind:8s} {label:22s} {c:11.1f} {s * 1e6:9.1f} "
+                    f"{entry:18s} {kind:8s} {label:22s} {c:11.1f} {s * 1e6:9.1f} {calls:11.1f} "
                     f"{np.mean(t >= paths.length):6.0%} {fraction:8.2f} {ratios}"
                 )
             costs.append((entry, distance_cost(problem, paths, args.threads)))
