@@ -95,6 +95,7 @@ from __future__ import annotations
 
 import bisect
 import logging
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -304,6 +305,8 @@ class SimulatedUser(Device):
         self.seed = seed
         self.waypoints = self._check_guide(guide)
         self._plan_timing()
+        m = np.flatnonzero(space.vector_mask)
+        self._bounded = (m, space.lower[m], space.upper[m])  # coordinates kept in bounds
         rng = np.random.default_rng(seed)
         weights = space.tangent_weights
         self._tremor = _Oscillator(
@@ -358,6 +361,8 @@ class SimulatedUser(Device):
             if i < len(self.segment_durations) - 1:
                 t += self.dexterity.dwell
         self.segment_starts = np.array(starts)
+        # as lists: nominal() runs every tick of a 1 kHz loop, on one number
+        self._starts, self._durations = starts, self.segment_durations.tolist()
         self._end = t
         motion = self._end - self.start_delay
         self._ramp = min(STRAY_RAMP, motion / 2.0)
@@ -381,9 +386,9 @@ class SimulatedUser(Device):
             return W[0].copy()
         if t >= self._end:
             return W[-1].copy()
-        i = int(np.searchsorted(self.segment_starts, t, side="right")) - 1
-        T = self.segment_durations[i]
-        tau = 1.0 if T <= 0 else (t - self.segment_starts[i]) / T
+        i = bisect.bisect_right(self._starts, t) - 1
+        T = self._durations[i]
+        tau = 1.0 if T <= 0 else (t - self._starts[i]) / T
         if tau >= 1.0:
             return W[i + 1].copy()  # dwelling
         return self.space.interpolate(W[i], W[i + 1], minimum_jerk(tau))
@@ -414,7 +419,7 @@ class SimulatedUser(Device):
         """``c(t)``, the integrated compliance offset at device time ``t``."""
         k, dt = self._segment(t)
         tau = self.dexterity.recovery
-        if not np.isfinite(tau):
+        if not math.isfinite(tau):
             return self._force_c[k] + self.compliance * dt * self._force_f[k]
         settled = self.compliance * tau * self._force_f[k]  # where a constant force leads
         return settled + (self._force_c[k] - settled) * np.exp(-dt / tau)
@@ -463,8 +468,8 @@ class SimulatedUser(Device):
         if self.compliance > 0:
             offset = offset + self.drift(t)
         q = self.space.integrate(self.nominal(self.guide_time(t)), offset)
-        m = self.space.vector_mask
-        q[m] = np.clip(q[m], self.space.lower[m], self.space.upper[m])
+        idx, lower, upper = self._bounded
+        q[idx] = np.minimum(np.maximum(q[idx], lower), upper)  # np.clip, for less overhead
         return q
 
     # -- Device ----------------------------------------------------------------------------
