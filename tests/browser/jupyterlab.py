@@ -171,7 +171,9 @@ def open_notebook(page, jupyter: Jupyter, notebook: Path = NOTEBOOK) -> None:
         if ask.count():
             accept_kernel(ask)
         time.sleep(0.2)
-    idle.wait_for(timeout=1000)
+    # the indicator may flip to busy right after its first idle (the kernel's start-up
+    # requests, the widgets' comms) and take seconds on a loaded 2-core machine to come back
+    idle.wait_for(timeout=max(15_000, 1000 * (deadline - time.monotonic())))
 
 
 def accept_kernel(dialog) -> None:
