@@ -191,7 +191,7 @@ def _machine_section(
         ["Python", m.get("python", "?")],
         ["packages", packages],
         ["HPP venv", hpp_text],
-        ["executor", f"{m.get('executor', '?')}, {m.get('workers', '?')} concurrent runs"],
+        ["executor", f"{m.get('executor', '?')}, {_concurrency(sessions)}"],
         [
             "sessions (hpp-irrt commit)",
             ", ".join(f"{s.get('started', '?')} (`{s.get('commit', '?')}`)" for s in sessions),
