@@ -212,6 +212,8 @@ def _options_from_dict(data: dict[str, Any], planner: str = "irrt") -> IRRTOptio
     from .planners import INTERACTIVE_PLANNERS
 
     data = dict(data)
+    # records written before the option existed grew their trees with every prefix
+    data.setdefault("partial", "always")
     forces = ForceOptions(**data.pop("forces", {}))
     sampling = SamplingOptions(**data.pop("sampling", {}))
     options = INTERACTIVE_PLANNERS.get(planner, INTERACTIVE_PLANNERS["irrt"]).Options

@@ -213,3 +213,11 @@ def test_bad_files_are_named(tmp_path):
             Record.read(file)
     with pytest.raises(RecordError, match="is a directory, not a record"):
         Record.read(tmp_path)
+
+
+def test_a_record_without_the_partial_option_replays_with_every_prefix_added():
+    """Records older than ``partial`` grew their trees with every prefix: replay them so."""
+    from hpp_irrt.records import _options_from_dict
+
+    assert _options_from_dict({}, "irrt").partial == "always"
+    assert _options_from_dict({"partial": "adaptive"}, "birrt").partial == "adaptive"

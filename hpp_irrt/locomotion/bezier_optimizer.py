@@ -184,7 +184,7 @@ class BezierOptimizer:
             for a in range(0, ks.size, self.options.group):
                 group = ks[a : a + self.options.group]
                 paths, _ = steering.steer(np.repeat(W[i][None], group.size, 0), W[group])
-                valid = validation.validate(paths).valid
+                valid = validation.validate(paths, "none").valid
                 if valid.any():
                     nxt = int(group[np.argmax(valid)])
                     break
@@ -228,7 +228,7 @@ class BezierOptimizer:
                     order = order[:0]
             for a in range(0, order.size, opt.group):
                 group = order[a : a + opt.group]
-                valid = self.problem.path_validation.validate(curves.take(group)).valid
+                valid = self.problem.path_validation.validate(curves.take(group), "none").valid
                 result.validated += group.size
                 if valid.any():
                     chosen = int(group[np.argmax(valid)])

@@ -47,7 +47,7 @@ class Way:
         ok = same.copy()
         if (~same).any():
             paths, joined = self.problem.steering.steer(A[~same], B[~same])
-            ok[~same] = joined & self.problem.path_validation.validate(paths).valid
+            ok[~same] = joined & self.problem.path_validation.validate(paths, "none").valid
             self.validated += int((~same).sum())
         return ok
 

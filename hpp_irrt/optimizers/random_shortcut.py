@@ -114,7 +114,7 @@ class RandomShortcut:
             chosen: list[int] = []
             for a in range(0, order.size, opts.group):
                 group = order[a : a + opts.group]
-                valid = group[self.validation.validate(links.take(group)).valid]
+                valid = group[self.validation.validate(links.take(group), "none").valid]
                 # every valid one of the group that overlaps no better one: all were checked
                 for k in valid:  # by decreasing gain
                     if all(s[k, 1] <= s[j, 0] or s[k, 0] >= s[j, 1] for j in chosen):
@@ -157,7 +157,7 @@ class RandomShortcut:
                 group = self.options.group
                 for b in range(useful.size, 0, -group):
                     tried = useful[max(0, b - group) : b]
-                    valid = self.validation.validate(links.take(tried)).valid
+                    valid = self.validation.validate(links.take(tried), "none").valid
                     if valid.any():
                         k = int(tried[np.flatnonzero(valid)[-1]])
                         best = (int(later[k]), links.take(np.array([k])))

@@ -161,7 +161,7 @@ class Planner(ABC):
         if self.query.goal is None:
             return None
         link = self.steering.steer_one(self.query.start, self.query.goal)
-        if link is None or not self.validation.validate(link).valid[0]:
+        if link is None or not self.validation.validate(link, "none").valid[0]:
             return None
         return Path(self.problem.space, local_paths=link)
 

@@ -80,6 +80,8 @@ class BiIRRT(GuidedPlanner, RRTConnect):
             self.extend_step,
             self.stats.steps,
             self._target(i),
+            self.options.partial,
+            self.options.partial_rate,
         )
         self.outcomes += np.bincount(result.outcome, minlength=len(Extension))
         return result.added

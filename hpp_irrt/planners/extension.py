@@ -5,7 +5,8 @@ local path from ``q_near`` heading for ``q_rand`` (``SteeringMethod.toward``: th
 where it exists, else one reaching ``q_rand``'s position), cut at length ε; the longest
 valid prefix of that piece. The outcome is classified (paper §3.2.5):
 
-- ``COLLISION``: nothing valid (the prefix is shorter than one resolution step);
+- ``COLLISION``: nothing valid (the prefix is shorter than one resolution step, or the
+  piece is not valid to its end and the round adds no prefixes);
 - ``OBSTACLE``: stopped short by an obstacle at ``q_new``;
 - ``ADVANCED``: a full ε step, ``q_rand`` being farther away;
 - ``REACHED``: ``q_rand`` itself was reached;
@@ -16,12 +17,28 @@ Labels are updated on the way (paper §3.2.6): ``extensions`` and ``collisions``
 obstacle met) of ``q_near``; ``goal_distance`` of each ``q_new``, and one collision for a
 ``q_new`` that stopped against an obstacle. The edge into ``q_new`` is the valid prefix
 itself, stored with the node.
+
+Prefixes of blocked extensions (:data:`Partial`)
+    HPP's RRT adds the valid prefix of a blocked extension (``"always"``); OMPL's adds
+    nothing (``"never"``): a full ε step or no node. Without prefixes the validation only
+    needs to know whether each piece is valid, and an invalid one mostly stops at one check
+    of its end (:data:`~hpp_irrt.validation.base.Prefix` ``"none"``), where its longest
+    prefix costs a gallop along it and a descent to the contact: 2–4× fewer checks and
+    less time on open problems. But where full steps rarely fit, the tree only creeps
+    forward by prefixes. ``"adaptive"`` (the default of RRT and RRT-Connect) adds them only
+    while fewer than ``rate`` of the tree's extensions have been valid to their end (after
+    64 attempts). RRT, 6 seeds, one run at a time, median time (checks), always →
+    adaptive: apartment 0.27 s (16.3 k) → 0.16 s (6.4 k), doors 1.22 s (68 k) → 0.44 s
+    (22 k), crate 4.8 s (254 k) → 1.6 s (66 k), puzzle_mesh 5.5 s (184 k) → 1.4 s (38 k),
+    slot 4.1 s (153 k) → 3.2 s (114 k), the silencer 3.3 s (80 k) → 2.2 s (53 k: its
+    trees switch to prefixes after about 35 rounds), hole 0.26 1/6 → 2/6 solved in 10 s.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntEnum
+from typing import Literal
 
 import numpy as np
 
@@ -35,6 +52,29 @@ class Extension(IntEnum):
     ADVANCED = 2
     REACHED = 3
     INFEASIBLE = 4
+
+
+#: Whether a blocked extension adds its valid prefix (module docstring).
+Partial = Literal["always", "never", "adaptive"]
+PARTIALS = ("always", "never", "adaptive")
+
+#: attempts before an adaptive tree's rate of full steps decides
+WARMUP_ATTEMPTS = 64
+
+
+def adds_prefixes(tree: Tree, partial: Partial, rate: float) -> bool:
+    """Whether this round's blocked extensions of ``tree`` add their valid prefix."""
+    if partial == "adaptive":
+        return tree.attempts >= WARMUP_ATTEMPTS and tree.advances < rate * tree.attempts
+    return partial == "always"
+
+
+def check_partial(partial: str, rate: float) -> None:
+    """Raise a ``ValueError`` naming the bad option of a planner's extension."""
+    if partial not in PARTIALS:
+        raise ValueError(f"partial must be one of {PARTIALS}, got {partial!r}")
+    if not 0.0 <= rate <= 1.0:
+        raise ValueError(f"partial_rate must be in [0, 1], got {rate}")
 
 
 @dataclass
@@ -58,9 +98,12 @@ def extend(
     step: float,
     iteration: int = 0,
     q_goal: np.ndarray | None = None,
+    partial: Partial = "always",
+    rate: float = 0.05,
 ) -> ExtensionRound:
     """Extend ``tree`` toward every row of ``Q_rand`` (nodes added in this round don't serve
-    as ``q_near`` of the same round); ``q_goal`` labels new nodes with their distance to it."""
+    as ``q_near`` of the same round); ``q_goal`` labels new nodes with their distance to it;
+    ``partial`` and ``rate`` decide whether blocked extensions add their valid prefix."""
     k = len(Q_rand)
     near, _ = tree.nearest_many(Q_rand)
     paths, joined, _ = steering.toward(tree.nodes[near], Q_rand)
@@ -68,11 +111,14 @@ def extend(
     tried = np.flatnonzero(joined)
     cut = paths.take(tried)
     cut = cut.extract(np.zeros(len(cut)), np.minimum(cut.length, step))
-    result = validation.validate(cut)
-    progress, full = np.zeros(k), np.zeros(k, dtype=bool)
-    progress[tried], full[tried] = result.t, result.valid
+    prefixes = adds_prefixes(tree, partial, rate)
+    result = validation.validate(cut, "longest" if prefixes else "none")
+    tree.attempts += len(tried)
+    tree.advances += int(result.valid.sum())
+    full = np.zeros(k, dtype=bool)
+    full[tried] = result.valid
     ok = np.zeros(k, dtype=bool)
-    ok[tried] = result.t >= min(validation.resolution, 0.5 * step)
+    ok[tried] = (result.t >= min(validation.resolution, 0.5 * step)) & (prefixes | result.valid)
     outcome = np.full(k, Extension.COLLISION, dtype=np.int64)
     outcome[~joined] = Extension.INFEASIBLE
     outcome[ok & ~full] = Extension.OBSTACLE

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..steering.path import Path
 from .base import Planner
-from .extension import ExtensionRound, extend
+from .extension import ExtensionRound, Partial, check_partial, extend
 from .tree import Tree
 
 
@@ -28,6 +28,11 @@ class RRTOptions:
 
     Attributes:
         extend_step: ε, the longest extension (metric units); ``None``: the problem's.
+        partial: whether an extension stopped by an obstacle adds its valid prefix:
+            ``"always"`` (HPP), ``"never"`` (OMPL) or ``"adaptive"``, only while fewer than
+            ``partial_rate`` of the tree's extensions reach their end
+            (:mod:`.extension`).
+        partial_rate: the share of full steps below which an adaptive tree adds prefixes.
         goal_bias: probability that a sample is the goal.
         batch_size: iterations per ``step()`` (samples processed together).
         try_direct: whether the first step tries the direct local path to the goal.
@@ -41,6 +46,11 @@ class RRTOptions:
     batch_size: int = 32
     try_direct: bool = True
     goal_radius: float | None = None
+    partial: Partial = "adaptive"
+    partial_rate: float = 0.05
+
+    def __post_init__(self) -> None:
+        check_partial(self.partial, self.partial_rate)
 
 
 class RRT(Planner):
@@ -75,6 +85,8 @@ class RRT(Planner):
             self.extend_step,
             self.stats.steps,
             self.query.goal,
+            self.options.partial,
+            self.options.partial_rate,
         )
 
     def _step(self) -> Path | None:
@@ -98,7 +110,7 @@ class RRT(Planner):
         close, paths = close[joined], paths.take(joined)
         if close.size == 0:
             return None
-        valid = np.flatnonzero(self.validation.validate(paths).valid)
+        valid = np.flatnonzero(self.validation.validate(paths, "none").valid)
         if valid.size == 0:
             return None
         parent = int(close[valid[0]])

@@ -22,7 +22,7 @@ from ..steering.base import SteeringMethod
 from ..steering.local_path import LocalPaths
 from ..steering.path import Path
 from .base import Planner
-from .extension import extend
+from .extension import Partial, check_partial, extend
 from .tree import Tree
 
 
@@ -32,6 +32,11 @@ class RRTConnectOptions:
 
     Attributes:
         extend_step: ε, the longest extension (metric units); ``None``: the problem's.
+        partial: whether an extension stopped by an obstacle adds its valid prefix:
+            ``"always"`` (HPP), ``"never"`` (OMPL) or ``"adaptive"``, only while fewer than
+            ``partial_rate`` of the tree's extensions reach their end
+            (:mod:`.extension`).
+        partial_rate: the share of full steps below which an adaptive tree adds prefixes.
         batch_size: samples per ``step()``.
         try_direct: whether the first step tries the direct local path to the goal.
         connect_targets: the other tree connects toward this many of a round's new nodes,
@@ -47,6 +52,11 @@ class RRTConnectOptions:
     batch_size: int = 32
     try_direct: bool = True
     connect_targets: int = 0
+    partial: Partial = "adaptive"
+    partial_rate: float = 0.05
+
+    def __post_init__(self) -> None:
+        check_partial(self.partial, self.partial_rate)
 
 
 class RRTConnect(Planner):
@@ -107,6 +117,8 @@ class RRTConnect(Planner):
             samples,
             self.extend_step,
             self.stats.steps,
+            partial=self.options.partial,
+            rate=self.options.partial_rate,
         ).added
 
     def _join_exact(self, a, tree_a, new, tree_b, near) -> Path | None:
@@ -116,7 +128,7 @@ class RRTConnect(Planner):
         if tried.size == 0:
             return None
         paths = paths.take(tried)
-        valid = np.flatnonzero(self.validation.validate(paths).valid)
+        valid = np.flatnonzero(self.validation.validate(paths, "none").valid)
         if valid.size == 0:
             return None
         return self._joined(a, tree_a, tree_b, paths, near[tried], new[tried], int(valid[0]))

@@ -39,6 +39,7 @@ import numpy as np
 from ..errors import PlanningError
 from ..problem import Query
 from ..steering.path import Path
+from .extension import Partial
 from .irrt import IRRT, IRRTOptions
 from .tree import Tree
 
@@ -55,6 +56,9 @@ class TargetIRRTOptions(IRRTOptions):
         try_direct: unused (``plan`` always tries the direct path from the root first).
         max_nodes: node budget; older nodes are pruned beyond it (constant cost).
         neighbours: nodes near a moved target (or a new root) tried for a direct path.
+        partial: ``"always"``: extensions stopped by an obstacle add their prefix, so that
+            the tree reaches the obstacle around a target inside it (the nearest node is
+            walked to).
     """
 
     goal_bias: float = 0.1
@@ -62,6 +66,7 @@ class TargetIRRTOptions(IRRTOptions):
     try_direct: bool = False
     max_nodes: int = 2000
     neighbours: int = 8
+    partial: Partial = "always"
 
 
 class TargetIRRT(IRRT):
@@ -116,7 +121,7 @@ class TargetIRRT(IRRT):
         targets = np.repeat(goal[None], idx.size, 0)
         paths, ok = self.steering.steer(tree.nodes[idx], targets)
         if ok.any():
-            ok[ok] = self.validation.validate(paths.take(ok)).valid
+            ok[ok] = self.validation.validate(paths.take(ok), "none").valid
         if not ok.any():
             return None
         node = tree.add(goal, int(idx[np.argmax(ok)]), self.stats.steps)
@@ -194,7 +199,7 @@ class TargetIRRT(IRRT):
         paths, joined = self.steering.steer(np.repeat(q[None], idx.size, 0), tree.nodes[idx])
         valid = np.zeros(idx.size, dtype=bool)
         if joined.any():
-            valid[joined] = self.validation.validate(paths.take(joined)).valid
+            valid[joined] = self.validation.validate(paths.take(joined), "none").valid
         valid |= dist <= 0.0
         if not valid.any():
             log.info("%s: no node visible from the new root: a new tree", self.name)

@@ -9,6 +9,9 @@ nodes (:mod:`hpp_irrt.spaces.nearest`).
 
 Labels (paper §3.2.6) are per-node arrays: ``collisions`` (extensions from this node that
 met an obstacle), ``extensions`` (attempts), ``goal_distance`` (metric distance to the goal).
+Two counters sum them up for the whole tree: ``attempts`` (extensions tried) and
+``advances`` (those valid to their end), which decide whether an adaptive extension adds
+the prefixes of blocked ones (:func:`~hpp_irrt.planners.extension.adds_prefixes`).
 """
 
 from __future__ import annotations
@@ -50,6 +53,8 @@ class Tree:
         #: order in which nodes were added, as the planner iteration that added them
         self.iteration = np.zeros(capacity, dtype=np.int64)
         self._index = NearestNeighbours(self.distance)
+        #: extensions tried from this tree's nodes, and those valid to their end
+        self.attempts, self.advances = 0, 0
         self.n = 0
         self.add(root, -1)
 

@@ -1,6 +1,13 @@
 """The path-validation interface (HPP's ``PathValidation``): the longest valid prefix of each
 of many local paths, and what a record needs to say which validation ran.
 
+What a caller needs decides what a validation computes (:data:`Prefix`): the *longest* valid
+prefix (an extension that adds the point where an obstacle stopped it), a valid prefix up to
+the first contact *found* (a greedy connection that adds nodes every ε along it), or *none*
+(only whether each path is valid: goal links, shortcuts, OMPL-style extensions): a path
+found invalid costs no more checks, and the end of each is checked first, as OMPL's motion
+validators do — most invalid extensions stop there after one check.
+
 Two kinds: :class:`~hpp_irrt.validation.ContinuousPathValidation` (certified without a
 margin, the default of a :class:`~hpp_irrt.problem.Problem`) and
 :class:`~hpp_irrt.validation.DiscretizedPathValidation` (samples every ``resolution``,
@@ -11,12 +18,18 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
 from ..steering.local_path import LocalPaths
 from .collision import CollisionChecker
+
+#: What :meth:`PathValidation.validate` computes of an invalid path: its longest valid
+#: prefix (within ``resolution``), a valid prefix up to the first contact found, or nothing
+#: (``t`` is then only a valid prefix, possibly 0).
+Prefix = Literal["longest", "found", "none"]
+PREFIXES = ("longest", "found", "none")
 
 
 @dataclass
@@ -71,5 +84,6 @@ class PathValidation(ABC):
         }
 
     @abstractmethod
-    def validate(self, paths: LocalPaths) -> EdgeResults:
-        """Longest valid prefix of each local path (the start of each is assumed valid)."""
+    def validate(self, paths: LocalPaths, prefix: Prefix = "longest") -> EdgeResults:
+        """Valid prefix of each local path (the start of each is assumed valid): the longest,
+        or what ``prefix`` asks for (:data:`Prefix`); ``valid`` is exact in every case."""

@@ -43,6 +43,13 @@ Search (every edge of the batch at once, one round after another)
 
     The result is collision free (clearance ≥ ``M``) on all of ``[0, t]``, and ``t`` is at
     most one base cell short of the first point closer than the tolerance to an obstacle.
+
+    What the caller needs (:data:`~.base.Prefix`) cuts the search short: ``"found"`` stops
+    an edge at its first probe that hits (``t`` the certified prefix then, no bisection
+    down to the contact); ``"none"`` does too, and also probes the end of each path in the
+    first round — an invalid extension of a planner's tree mostly stops there, as in OMPL's
+    motion validators, where the longest prefix of a path blocked near its end costs a
+    gallop along all of it and a descent of the ladder at the contact.
     Each edge's result depends on that edge only (not on the batch), so replays rebuild
     the same trees.
 
@@ -79,7 +86,7 @@ from typing import Any
 import numpy as np
 
 from ..steering.local_path import LocalPaths
-from .base import EdgeResults, PathValidation
+from .base import PREFIXES, EdgeResults, PathValidation, Prefix
 from .collision import CollisionChecker
 from .discretized import certified_margin
 
@@ -213,8 +220,11 @@ class ContinuousPathValidation(PathValidation):
                 hits[rows] = self.checker.collisions(Q[rows], margin=self.margin(int(k)))
         return hits
 
-    def validate(self, paths: LocalPaths) -> EdgeResults:
-        """Longest certified prefix of each local path (the start of each is assumed valid)."""
+    def validate(self, paths: LocalPaths, prefix: Prefix = "longest") -> EdgeResults:
+        """Longest certified prefix of each local path (the start of each is assumed valid),
+        or what ``prefix`` asks for (module docstring)."""
+        if prefix not in PREFIXES:
+            raise ValueError(f"prefix must be one of {PREFIXES}, got {prefix!r}")
         opt = self.options
         bottom, top = -opt.levels_below, opt.levels_above
         n = self.samples(paths)
@@ -229,12 +239,15 @@ class ContinuousPathValidation(PathValidation):
         alive = np.flatnonzero(n > 0)
         probe = np.full(K, np.nan)  # a failing centre to probe with the next round's cells
         probed = np.full(K, np.nan)  # the last point probed (not probed twice)
-        if opt.probe_first and alive.size:
+        if (opt.probe_first or prefix == "none") and alive.size:
             u = np.minimum(1.0, end[alive])
-            hit = self._check(paths.eval(alive, u * width[alive]), bottom)
-            end[alive[hit]] = u[hit] - 1.0
+            rows, s = alive, u * width[alive]
+            if prefix == "none":  # the end too: most invalid extensions stop there
+                far = alive[n[alive] > 1]
+                rows, s = np.concatenate([rows, far]), np.concatenate([s, paths.length[far]])
+            end[rows[self._check(paths.eval(rows, s), bottom)]] = 0.0
             probed[alive] = u
-            alive = alive[~hit]
+            alive = alive[end[alive] > 0.0]
         while alive.size:
             # this round's cells, consecutive from c: cells[e] − 1 at the edge's level and a
             # scout one level up (ahead of the others); those starting beyond the end dropped
@@ -262,8 +275,9 @@ class ContinuousPathValidation(PathValidation):
                 paths.eval(rows, np.concatenate([s, probe[asked]]) * width[rows]),
                 np.concatenate([cell_level.astype(np.int64), np.full(asked.size, bottom)]),
             )
-            hit = fails[edge.size :]
-            end[asked[hit]] = np.minimum(end[asked[hit]], probe[asked[hit]] - 1.0 + back)
+            hit = asked[fails[edge.size :]]
+            stop = probe[hit] - 1.0 + back if prefix == "longest" else c[hit]
+            end[hit] = np.minimum(end[hit], stop)
             probed[asked], probe[asked] = probe[asked], np.nan
             fails = fails[: edge.size]
             # first failing cell of each edge (counts[j] where none fails)

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..steering.local_path import LocalPaths
-from .base import EdgeResults, PathValidation
+from .base import PREFIXES, EdgeResults, PathValidation, Prefix
 from .collision import CollisionChecker
 
 __all__ = ["DiscretizedPathValidation", "EdgeResults", "certified_margin"]
@@ -78,11 +78,19 @@ class DiscretizedPathValidation(PathValidation):
             speed = paths.speed_bound()
         return np.ceil(paths.length * speed / step - 1e-9).astype(np.int64)
 
-    def validate(self, paths: LocalPaths) -> EdgeResults:
-        """Longest valid prefix of each local path."""
+    def validate(self, paths: LocalPaths, prefix: Prefix = "longest") -> EdgeResults:
+        """Longest valid prefix of each local path (the first sample that collides ends it,
+        so ``"found"`` is the longest too); ``prefix="none"`` checks the end of each path
+        first, and a path whose end collides stops there with ``t = 0``."""
+        if prefix not in PREFIXES:
+            raise ValueError(f"prefix must be one of {PREFIXES}, got {prefix!r}")
         n = self.samples(paths)
         last = np.zeros(len(paths), dtype=np.int64)  # index of the last valid sample
         alive = np.flatnonzero(n > 0)
+        if prefix == "none" and alive.size:
+            far = alive[n[alive] > 1]
+            ends = self.checker.collisions(paths.eval(far, paths.length[far]))
+            alive = np.setdiff1d(alive, far[ends], assume_unique=True)
         j0, size = 1, self.first_chunk
         while alive.size:
             counts = np.minimum(size, n[alive] - j0 + 1)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hpp_irrt import RRT, IterationLimit, PlanningError, RRTOptions, TimeLimit, load_problem
-from hpp_irrt.planners.extension import Extension, extend
+from hpp_irrt.planners.extension import Extension, adds_prefixes, extend
 from hpp_irrt.planners.tree import Tree
 from hpp_irrt.steering import StraightSteering
 from tests.conftest import assert_path_collision_free
@@ -92,3 +92,60 @@ def test_extension_outcomes_on_a_constructed_case(hole):
     new = far.new[0]
     assert new > 0
     assert np.isfinite(tree.goal_distance[result.new[1]])
+
+
+def test_an_extension_without_prefixes_adds_only_the_full_steps(hole):
+    """``partial="never"`` (OMPL's RRT) adds exactly the nodes of the full steps that
+    ``"always"`` (HPP's) adds too, at the same configurations, and nothing for the others."""
+    rng = np.random.default_rng(2)
+    root = hole.q_start
+    samples = hole.space.sample(rng, 64)
+    rounds = {}
+    for partial in ("always", "never"):
+        tree = Tree(hole.space, root)
+        rounds[partial] = (
+            tree,
+            extend(tree, hole.steering, hole.path_validation, samples, 0.6, partial=partial),
+        )
+    (tree_a, always), (tree_n, never) = rounds["always"], rounds["never"]
+    full = np.isin(always.outcome, [Extension.ADVANCED, Extension.REACHED])
+    assert (always.outcome == Extension.OBSTACLE).any() and full.any()
+    assert not (never.outcome == Extension.OBSTACLE).any()
+    np.testing.assert_array_equal(never.new >= 0, full)
+    np.testing.assert_array_equal(tree_n.nodes[never.new[full]], tree_a.nodes[always.new[full]])
+    assert tree_n.attempts == tree_a.attempts == 64
+    assert tree_n.advances == tree_a.advances == full.sum()
+
+
+def test_adds_prefixes_decides_on_the_tree_s_share_of_full_steps(hole):
+    tree = Tree(hole.space, hole.q_start)
+    assert adds_prefixes(tree, "always", 0.05) and not adds_prefixes(tree, "never", 0.05)
+    tree.attempts, tree.advances = 63, 0
+    assert not adds_prefixes(tree, "adaptive", 0.05)  # too few attempts to judge
+    tree.attempts, tree.advances = 100, 4
+    assert adds_prefixes(tree, "adaptive", 0.05)
+    tree.advances = 5
+    assert not adds_prefixes(tree, "adaptive", 0.05)
+
+
+def test_an_adaptive_rrt_adds_prefixes_once_full_steps_become_rare():
+    """The silencer (seed 0): full steps only, until fewer than 5 % of the extensions reach
+    their end; from then on the rounds add the prefixes of blocked ones."""
+    problem = load_problem("silencer")
+    planner = RRT(problem, seed=0)
+    planner.start_solve()
+    tree = planner.trees[0]
+    switched = False
+    for _ in range(60):
+        rare = tree.attempts >= 64 and tree.advances < 0.05 * tree.attempts
+        obstacle = (planner.extend_round().outcome == Extension.OBSTACLE).sum()
+        assert obstacle == 0 or rare
+        switched |= rare and obstacle > 0
+    assert switched
+
+
+def test_bad_extension_options_are_refused():
+    with pytest.raises(ValueError, match="partial must be one of"):
+        RRTOptions(partial="sometimes")
+    with pytest.raises(ValueError, match=r"partial_rate must be in \[0, 1\], got 2"):
+        RRTOptions(partial_rate=2)

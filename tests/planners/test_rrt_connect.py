@@ -41,9 +41,9 @@ def test_connect_goes_toward_the_new_nodes_nearest_to_the_other_tree(hole, targe
     validate = planner.validation.validate
     calls = []
 
-    def recording(paths):
+    def recording(paths, prefix="longest"):
         calls.append(paths)
-        return validate(paths)
+        return validate(paths, prefix)
 
     planner.validation.validate = recording
     for _ in range(6):

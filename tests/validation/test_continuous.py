@@ -188,3 +188,56 @@ def test_zero_length_edge_is_valid_at_no_cost(hole):
     before = hole.checker.stats.checks
     result = hole.path_validation.validate(straight(hole, hole.q_start, hole.q_start))
     assert result.valid[0] and hole.checker.stats.checks == before
+
+
+@pytest.mark.parametrize("name", ["silencer", "apartment"])
+def test_what_the_caller_needs_changes_the_cost_not_the_verdict(name):
+    """``prefix="found"`` and ``"none"`` give the longest search's verdict on every edge; their
+    prefixes are certified (margin-free dense re-check) and no longer; an invalid edge whose
+    end collides costs ``"none"`` at most two checks."""
+    problem = load_problem(name)
+    validation = problem.path_validation
+    exact = CollisionChecker(problem.space, problem.geometry_model, 0.0)
+    paths = random_edges(problem, exact, np.random.default_rng(5), 300, problem.extend_step)
+    results, checks = {}, {}
+    for prefix in ("longest", "found", "none"):
+        before = problem.checker.stats.checks
+        results[prefix] = validation.validate(paths, prefix)
+        checks[prefix] = problem.checker.stats.checks - before
+    longest = results["longest"]
+    assert 0.1 < longest.valid.mean() < 0.9
+    for prefix in ("found", "none"):
+        result = results[prefix]
+        np.testing.assert_array_equal(result.valid, longest.valid)
+        assert (result.t <= longest.t + 1e-12).all()
+        collides = dense_first_hits(exact, problem.resolution, paths, result.t, 0.0)
+        assert np.isinf(collides).all()
+    assert checks["none"] < checks["found"] <= checks["longest"]
+    end_hits = exact.collisions(paths.Q1) & ~longest.valid
+    assert end_hits.any()
+    for k in np.flatnonzero(end_hits)[:20]:
+        before = problem.checker.stats.checks
+        one = validation.validate(paths.take(np.array([k])), "none")
+        assert not one.valid[0] and one.t[0] == 0.0
+        assert problem.checker.stats.checks - before <= 2
+
+
+def test_an_unknown_prefix_is_refused(hole):
+    paths = straight(hole, hole.q_start, hole.q_goal)
+    for validation in (hole.path_validation, DiscretizedPathValidation(hole.checker, 0.01)):
+        with pytest.raises(ValueError, match="prefix must be one of"):
+            validation.validate(paths, "shortest")
+
+
+def test_discretized_validation_checks_the_end_first_when_only_the_verdict_is_needed(hole):
+    """OMPL's order: a path whose end collides costs one check, and ``t = 0``."""
+    validation = DiscretizedPathValidation(hole.checker, 0.01)
+    q1 = hole.q_start.copy()
+    q1[:3] = [0.0, 0.5, 0.5]  # inside the wall
+    paths = straight(hole, hole.q_start, q1)
+    before = hole.checker.stats.checks
+    result = validation.validate(paths, "none")
+    assert hole.checker.stats.checks - before == 1
+    assert not result.valid[0] and result.t[0] == 0.0
+    longest = validation.validate(paths)
+    assert not longest.valid[0] and longest.t[0] > 0.0
