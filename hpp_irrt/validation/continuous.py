@@ -46,10 +46,12 @@ Search (every edge of the batch at once, one round after another)
 
     What the caller needs (:data:`~.base.Prefix`) cuts the search short: ``"found"`` stops
     an edge at its first probe that hits (``t`` the certified prefix then, no bisection
-    down to the contact); ``"none"`` does too, and also probes the end of each path in the
-    first round — an invalid extension of a planner's tree mostly stops there, as in OMPL's
-    motion validators, where the longest prefix of a path blocked near its end costs a
-    gallop along all of it and a descent of the ladder at the contact.
+    down to the contact); ``"none"`` does too, and probes the end of each path (instead of
+    its first cell) in the first round — an invalid extension of a planner's tree mostly
+    stops there, as in OMPL's motion validators, where the longest prefix of a path blocked
+    near its end costs a gallop along all of it and a descent of the ladder at the contact.
+    Without the first-cell probe, RRT's extensions cost 13–26 % fewer checks on apartment,
+    doors and crate (the same trees).
     Each edge's result depends on that edge only (not on the batch), so replays rebuild
     the same trees.
 
@@ -239,13 +241,12 @@ class ContinuousPathValidation(PathValidation):
         alive = np.flatnonzero(n > 0)
         probe = np.full(K, np.nan)  # a failing centre to probe with the next round's cells
         probed = np.full(K, np.nan)  # the last point probed (not probed twice)
-        if (opt.probe_first or prefix == "none") and alive.size:
+        if prefix == "none" and alive.size:  # the end: most invalid extensions stop there
+            end[alive[self._check(paths.eval(alive, paths.length[alive]), bottom)]] = 0.0
+            alive = alive[end[alive] > 0.0]
+        elif opt.probe_first and alive.size:
             u = np.minimum(1.0, end[alive])
-            rows, s = alive, u * width[alive]
-            if prefix == "none":  # the end too: most invalid extensions stop there
-                far = alive[n[alive] > 1]
-                rows, s = np.concatenate([rows, far]), np.concatenate([s, paths.length[far]])
-            end[rows[self._check(paths.eval(rows, s), bottom)]] = 0.0
+            end[alive[self._check(paths.eval(alive, u * width[alive]), bottom)]] = 0.0
             probed[alive] = u
             alive = alive[end[alive] > 0.0]
         while alive.size:

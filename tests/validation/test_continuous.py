@@ -194,7 +194,7 @@ def test_zero_length_edge_is_valid_at_no_cost(hole):
 def test_what_the_caller_needs_changes_the_cost_not_the_verdict(name):
     """``prefix="found"`` and ``"none"`` give the longest search's verdict on every edge; their
     prefixes are certified (margin-free dense re-check) and no longer; an invalid edge whose
-    end collides costs ``"none"`` at most two checks."""
+    end collides costs ``"none"`` one check."""
     problem = load_problem(name)
     validation = problem.path_validation
     exact = CollisionChecker(problem.space, problem.geometry_model, 0.0)
@@ -219,7 +219,7 @@ def test_what_the_caller_needs_changes_the_cost_not_the_verdict(name):
         before = problem.checker.stats.checks
         one = validation.validate(paths.take(np.array([k])), "none")
         assert not one.valid[0] and one.t[0] == 0.0
-        assert problem.checker.stats.checks - before <= 2
+        assert problem.checker.stats.checks - before == 1
 
 
 def test_an_unknown_prefix_is_refused(hole):
