@@ -137,7 +137,10 @@ class Planner(ABC):
         """A tree for this planner's parts; one grown from the goal ranks its nodes by
         ``d(q → node)`` (the way the solution runs) and steers reversed local paths."""
         distance = self.distance.reversed() if from_goal else self.distance
-        return Tree(self.problem.space, root, distance, self.steering.n_params)
+        approximation = getattr(self.options, "nearest_approximation", 0.0)
+        return Tree(
+            self.problem.space, root, distance, self.steering.n_params, approximation=approximation
+        )
 
     def tree_path(self, tree: Tree, i: int, steering: SteeringMethod | None = None) -> Path:
         """The path from the root of ``tree`` to node ``i``, along the stored edges."""

@@ -240,7 +240,14 @@ class TargetIRRT(IRRT):
     ) -> Tree:
         """A tree of ``nodes`` with ``parents`` (new indices, root first), labels copied from
         ``tree``'s nodes ``source`` (``-1``: a new node)."""
-        new = Tree(self.problem.space, nodes[0], tree.distance, 0, capacity=max(1024, len(nodes)))
+        new = Tree(
+            self.problem.space,
+            nodes[0],
+            tree.distance,
+            0,
+            capacity=max(1024, len(nodes)),
+            approximation=tree._index.approximation,
+        )
         if len(nodes) > 1:
             new.add_many(nodes[1:], parents[1:])
         old = source >= 0

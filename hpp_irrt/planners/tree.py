@@ -32,6 +32,8 @@ class Tree:
         distance: ranks nodes in nearest-neighbour queries (default: the space's metric).
         n_params: parameters stored per edge (the steering method's ``n_params``).
         capacity: initial node capacity (doubles when full).
+        approximation: ``ε`` of the nearest-neighbour search (0: exact;
+            :class:`~hpp_irrt.spaces.nearest.NearestNeighbours`).
     """
 
     def __init__(
@@ -41,6 +43,7 @@ class Tree:
         distance: Distance | None = None,
         n_params: int = 0,
         capacity: int = 1024,
+        approximation: float = 0.0,
     ) -> None:
         self.space = space
         self.distance = distance if distance is not None else space.metric
@@ -52,7 +55,7 @@ class Tree:
         self.goal_distance = np.full(capacity, np.inf)
         #: order in which nodes were added, as the planner iteration that added them
         self.iteration = np.zeros(capacity, dtype=np.int64)
-        self._index = NearestNeighbours(self.distance)
+        self._index = NearestNeighbours(self.distance, approximation=approximation)
         #: extensions tried from this tree's nodes, and those valid to their end
         self.attempts, self.advances = 0, 0
         self.n = 0

@@ -24,6 +24,14 @@ query costs about ``N^0.66``, and each block adds a fixed cost (a 512-node block
 gives 0.51 of the 1 k rate at 100 k nodes against 0.46 for ``r = 1``, for twice the
 indexing time (0.37 s against 0.18 s over 100 k insertions).
 
+Approximate answers (``approximation = ε > 0``): each block answers one KD-tree query per
+search, for its ``(1 + ε)``-approximate nearest embedded point (scipy's ``eps``), with no
+second query to settle it; the buffer's scan stays exact. RRT needs no exact nearest
+neighbour. The nodes of a 100 k RRT tree of hole 0.22 (three blocks), 100 batches of 32
+uniform queries: ``ε = 0.1`` answers 2.7× faster than the exact search, the node found is
+0.4 % farther on average than the exact nearest (99th percentile 4.5 %, worst 6.6 %), and the
+same node for 78 % of the queries; ``ε = 0`` with one query (98.8 % the same node) 1.5×.
+
 Distances without an embedding fall back to a vectorised brute-force scan: ``O(N)`` exact
 distance evaluations per query (about 20 ns per node and query on this project's machines).
 """
@@ -59,13 +67,23 @@ class NearestNeighbours:
         k: embedded neighbours fetched per query and block in a first KD-tree call.
         merge_ratio: a new block absorbs the one before it while that one is at most this
             many times its size (>= 1; module docstring).
+        approximation: ``ε`` of the blocks' approximate queries (0: exact answers; module
+            docstring).
     """
 
     def __init__(
-        self, distance: Distance, buffer: int = 512, k: int = 4, merge_ratio: float = 4.0
+        self,
+        distance: Distance,
+        buffer: int = 512,
+        k: int = 4,
+        merge_ratio: float = 4.0,
+        approximation: float = 0.0,
     ) -> None:
         if not merge_ratio >= 1.0:
             raise ValueError(f"merge_ratio must be >= 1, got {merge_ratio}")
+        if not 0.0 <= approximation < np.inf:
+            raise ValueError(f"approximation must be finite and >= 0, got {approximation}")
+        self.approximation = float(approximation)
         self.distance = distance
         self.buffer = int(buffer)
         self.k = int(k)
@@ -147,12 +165,16 @@ class NearestNeighbours:
         The embedding is tight near the query, so ``k = 4`` settles almost every query in
         one KD-tree call (no ball queries, no Python loop over queries); the largest best
         distance bounds the KD-tree's search (points beyond it cannot be nearer), which
-        makes the blocks after the first nearly free."""
+        makes the blocks after the first nearly free. With an ``approximation``, one query of
+        the approximate nearest point, and no second."""
         points = len(block.owner)
-        todo, k = np.arange(len(Q)), min(self.k, points)
+        approximate = self.approximation > 0
+        todo, k = np.arange(len(Q)), 1 if approximate else min(self.k, points)
         while todo.size:
             bound = best[todo].max() * (1 + 1e-9) + 1e-12  # inf until every query has one
-            e, p = block.kd.query(embedded[todo], k=k, distance_upper_bound=bound)
+            e, p = block.kd.query(
+                embedded[todo], k=k, distance_upper_bound=bound, eps=self.approximation
+            )
             e, p = e.reshape(todo.size, k), p.reshape(todo.size, k)
             found = np.isfinite(e)  # points beyond the bound are not returned
             owners = block.owner[np.where(found, p, 0)]
@@ -163,7 +185,7 @@ class NearestNeighbours:
             dd, oo = d[rows, col], owners[rows, col]
             better = (dd < best[todo]) | ((dd == best[todo]) & (oo < idx[todo]))
             idx[todo[better]], best[todo[better]] = oo[better], dd[better]
-            if k >= points:
+            if k >= points or approximate:
                 return
             todo = todo[e[:, -1] <= best[todo] * (1 + 1e-9) + 1e-12]
             k = min(4 * k, points)

@@ -149,3 +149,14 @@ def test_bad_extension_options_are_refused():
         RRTOptions(partial="sometimes")
     with pytest.raises(ValueError, match=r"partial_rate must be in \[0, 1\], got 2"):
         RRTOptions(partial_rate=2)
+
+
+def test_rrt_trees_search_approximate_nearest_neighbours_by_default(hole):
+    planner = RRT(hole, seed=0)
+    planner.start_solve()
+    assert planner.trees[0]._index.approximation == RRTOptions().nearest_approximation == 0.1
+    exact = RRT(hole, RRTOptions(nearest_approximation=0.0), seed=0)
+    exact.start_solve()
+    assert exact.trees[0]._index.approximation == 0.0
+    with pytest.raises(ValueError, match="nearest_approximation must be finite and >= 0"):
+        RRTOptions(nearest_approximation=-1)

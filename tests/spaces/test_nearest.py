@@ -1,4 +1,5 @@
-"""Exact nearest neighbours through KD-tree blocks: the same answers as a brute-force scan."""
+"""Nearest neighbours through KD-tree blocks: exact answers, the same as a brute-force scan;
+approximate ones, within a few per cent of them."""
 
 from __future__ import annotations
 
@@ -111,3 +112,27 @@ def test_blocks_shrink_by_more_than_the_merge_ratio_and_answers_stay_exact(hole,
 def test_a_merge_ratio_below_one_is_refused(hole):
     with pytest.raises(ValueError, match="merge_ratio must be >= 1"):
         NearestNeighbours(hole.space.metric, merge_ratio=0.5)
+
+
+def test_approximate_answers_are_real_nodes_a_few_per_cent_farther_at_most(hole):
+    """``approximation = 0.1``: each answer is a node at its exact distance, never nearer
+    than the exact nearest, on average within 2 % of it and at worst within 20 %."""
+    space = hole.space
+    rng = np.random.default_rng(4)
+    centre = space.sample(rng, 1)[0]
+    nodes = space.integrates(np.repeat(centre[None, :], 5000, 0), rng.normal(size=(5000, 6)) * 0.3)
+    nn = NearestNeighbours(space.metric, buffer=256, approximation=0.1)
+    Q = space.sample(rng, 400)
+    idx, dist = nn.nearest(Q, nodes)
+    assert nn.indexed > 4000  # most nodes in a KD-tree block, searched approximately
+    np.testing.assert_allclose(dist, space.metric.rows(nodes[idx], Q))
+    _, exact = _brute(space.metric, nodes, Q)
+    ratio = dist / exact
+    assert (ratio >= 1 - 1e-12).all()
+    assert ratio.mean() < 1.02 and ratio.max() < 1.2
+    assert (ratio > 1 + 1e-9).any()  # it is approximate: some answers are not the nearest
+
+
+def test_a_negative_approximation_is_refused(hole):
+    with pytest.raises(ValueError, match="approximation must be finite and >= 0, got -0.1"):
+        NearestNeighbours(hole.space.metric, approximation=-0.1)
