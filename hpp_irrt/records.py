@@ -212,8 +212,10 @@ def _options_from_dict(data: dict[str, Any], planner: str = "irrt") -> IRRTOptio
     from .planners import INTERACTIVE_PLANNERS
 
     data = dict(data)
-    # records written before the option existed grew their trees with every prefix
+    # records written before these options existed grew their trees with every prefix and
+    # exact nearest neighbours
     data.setdefault("partial", "always")
+    data.setdefault("nearest_approximation", 0.0)
     forces = ForceOptions(**data.pop("forces", {}))
     sampling = SamplingOptions(**data.pop("sampling", {}))
     options = INTERACTIVE_PLANNERS.get(planner, INTERACTIVE_PLANNERS["irrt"]).Options

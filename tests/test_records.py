@@ -215,9 +215,12 @@ def test_bad_files_are_named(tmp_path):
         Record.read(tmp_path)
 
 
-def test_a_record_without_the_partial_option_replays_with_every_prefix_added():
-    """Records older than ``partial`` grew their trees with every prefix: replay them so."""
+def test_a_record_older_than_the_extension_options_replays_as_it_was_grown():
+    """Records older than ``partial`` and ``nearest_approximation`` grew their trees with
+    every prefix and exact nearest neighbours: replay them so."""
     from hpp_irrt.records import _options_from_dict
 
-    assert _options_from_dict({}, "irrt").partial == "always"
-    assert _options_from_dict({"partial": "adaptive"}, "birrt").partial == "adaptive"
+    old = _options_from_dict({}, "irrt")
+    assert old.partial == "always" and old.nearest_approximation == 0.0
+    new = _options_from_dict({"partial": "adaptive", "nearest_approximation": 0.1}, "birrt")
+    assert new.partial == "adaptive" and new.nearest_approximation == 0.1
