@@ -69,12 +69,34 @@ def adds_prefixes(tree: Tree, partial: Partial, rate: float) -> bool:
     return partial == "always"
 
 
-def check_partial(partial: str, rate: float) -> None:
-    """Raise a ``ValueError`` naming the bad option of a planner's extension."""
-    if partial not in PARTIALS:
-        raise ValueError(f"partial must be one of {PARTIALS}, got {partial!r}")
-    if not 0.0 <= rate <= 1.0:
-        raise ValueError(f"partial_rate must be in [0, 1], got {rate}")
+@dataclass
+class GrowthOptions:
+    """How a planner's trees grow, shared by the options of RRT and RRT-Connect.
+
+    Attributes:
+        partial: whether an extension stopped by an obstacle adds its valid prefix:
+            ``"always"`` (HPP), ``"never"`` (OMPL) or ``"adaptive"``, only while fewer than
+            ``partial_rate`` of the tree's extensions reach their end (module docstring).
+        partial_rate: the share of full steps below which an adaptive tree adds prefixes.
+        nearest_approximation: ``ε`` of the trees' nearest-neighbour search: the node found
+            is the ``(1 + ε)``-approximate nearest in the search's embedding, 0.4 % farther
+            than the exact nearest on average at ``ε = 0.1``, and the search at 100 k nodes
+            2.7× faster (:mod:`hpp_irrt.spaces.nearest`); 0: exact.
+    """
+
+    partial: Partial = "adaptive"
+    partial_rate: float = 0.05
+    nearest_approximation: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.partial not in PARTIALS:
+            raise ValueError(f"partial must be one of {PARTIALS}, got {self.partial!r}")
+        if not 0.0 <= self.partial_rate <= 1.0:
+            raise ValueError(f"partial_rate must be in [0, 1], got {self.partial_rate}")
+        if not 0.0 <= self.nearest_approximation < np.inf:
+            raise ValueError(
+                f"nearest_approximation must be finite and >= 0, got {self.nearest_approximation}"
+            )
 
 
 @dataclass

@@ -18,25 +18,16 @@ import numpy as np
 
 from ..steering.path import Path
 from .base import Planner
-from .extension import ExtensionRound, Partial, check_partial, extend
+from .extension import ExtensionRound, GrowthOptions, extend
 from .tree import Tree
 
 
 @dataclass
-class RRTOptions:
-    """Options of :class:`RRT`.
+class RRTOptions(GrowthOptions):
+    """Options of :class:`RRT` (with :class:`~.extension.GrowthOptions`).
 
     Attributes:
         extend_step: ε, the longest extension (metric units); ``None``: the problem's.
-        partial: whether an extension stopped by an obstacle adds its valid prefix:
-            ``"always"`` (HPP), ``"never"`` (OMPL) or ``"adaptive"``, only while fewer than
-            ``partial_rate`` of the tree's extensions reach their end
-            (:mod:`.extension`).
-        partial_rate: the share of full steps below which an adaptive tree adds prefixes.
-        nearest_approximation: ``ε`` of the trees' nearest-neighbour search: the node found
-            is the ``(1 + ε)``-approximate nearest in the search's embedding, 0.4 % farther
-            than the exact nearest on average at ``ε = 0.1``, and the search at 100 k nodes
-            2.7× faster (:mod:`hpp_irrt.spaces.nearest`); 0: exact.
         goal_bias: probability that a sample is the goal.
         batch_size: iterations per ``step()`` (samples processed together).
         try_direct: whether the first step tries the direct local path to the goal.
@@ -50,16 +41,6 @@ class RRTOptions:
     batch_size: int = 32
     try_direct: bool = True
     goal_radius: float | None = None
-    partial: Partial = "adaptive"
-    partial_rate: float = 0.05
-    nearest_approximation: float = 0.1
-
-    def __post_init__(self) -> None:
-        check_partial(self.partial, self.partial_rate)
-        if not 0.0 <= self.nearest_approximation < np.inf:
-            raise ValueError(
-                f"nearest_approximation must be finite and >= 0, got {self.nearest_approximation}"
-            )
 
 
 class RRT(Planner):

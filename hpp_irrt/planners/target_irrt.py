@@ -246,7 +246,7 @@ class TargetIRRT(IRRT):
             tree.distance,
             0,
             capacity=max(1024, len(nodes)),
-            approximation=tree._index.approximation,
+            approximation=tree.approximation,
         )
         if len(nodes) > 1:
             new.add_many(nodes[1:], parents[1:])

@@ -65,6 +65,11 @@ class Tree:
         return self.n
 
     @property
+    def approximation(self) -> float:
+        """``ε`` of the nearest-neighbour search (0: exact)."""
+        return self._index.approximation
+
+    @property
     def nodes(self) -> np.ndarray:
         """Configurations of the nodes, shape (n, nq) (a view: do not modify)."""
         return self._nodes[: self.n]

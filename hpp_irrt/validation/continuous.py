@@ -242,7 +242,7 @@ class ContinuousPathValidation(PathValidation):
         probe = np.full(K, np.nan)  # a failing centre to probe with the next round's cells
         probed = np.full(K, np.nan)  # the last point probed (not probed twice)
         if prefix == "none" and alive.size:  # the end: most invalid extensions stop there
-            end[alive[self._check(paths.eval(alive, paths.length[alive]), bottom)]] = 0.0
+            end[alive[self._check(paths.Q1[alive], bottom)]] = 0.0
             alive = alive[end[alive] > 0.0]
         elif opt.probe_first and alive.size:
             u = np.minimum(1.0, end[alive])

@@ -89,7 +89,7 @@ class DiscretizedPathValidation(PathValidation):
         alive = np.flatnonzero(n > 0)
         if prefix == "none" and alive.size:
             far = alive[n[alive] > 1]
-            ends = self.checker.collisions(paths.eval(far, paths.length[far]))
+            ends = self.checker.collisions(paths.Q1[far])
             alive = np.setdiff1d(alive, far[ends], assume_unique=True)
         j0, size = 1, self.first_chunk
         while alive.size:
