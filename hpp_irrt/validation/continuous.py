@@ -44,16 +44,33 @@ Search (every edge of the batch at once, one round after another)
     The result is collision free (clearance ≥ ``M``) on all of ``[0, t]``, and ``t`` is at
     most one base cell short of the first point closer than the tolerance to an obstacle.
 
-    What the caller needs (:data:`~.base.Prefix`) cuts the search short: ``"found"`` stops
-    an edge at its first probe that hits (``t`` the certified prefix then, no bisection
-    down to the contact); ``"none"`` does too, and probes the end of each path (instead of
-    its first cell) in the first round — an invalid extension of a planner's tree mostly
-    stops there, as in OMPL's motion validators, where the longest prefix of a path blocked
-    near its end costs a gallop along all of it and a descent of the ladder at the contact.
-    Without the first-cell probe, RRT's extensions cost 13–26 % fewer checks on apartment,
-    doors and crate (the same trees).
+    ``"found"`` (:data:`~.base.Prefix`) stops an edge at its first probe that hits (``t``
+    the certified prefix then, no bisection down to the contact).
     Each edge's result depends on that edge only (not on the batch), so replays rebuild
     the same trees.
+
+Verdicts (``prefix="none"``: goal links, joins, shortcuts, OMPL-style extensions)
+    Only whether each path is valid, so no progress from its start is needed: a
+    *dichotomy* over the whole path at once, as HPP's ``Dichotomy`` does with distances.
+    1. The end of each path, checked with the tolerance margin: an invalid extension of a
+       planner's tree mostly stops there after one check, as in OMPL's motion validators.
+    2. The path is covered by cells growing from its start (which is often a node against an
+       obstacle): ``2^verdict_level`` base cells twice, then twice as long each up to
+       ``2^levels_above``. A round checks the next ``verdict_cells`` cells of the cover of
+       every path, twice as many the round after (up to ``chunk``): an extension's few cells
+       at once, a long link through a wall (shortcuts, joins) not far past the wall.
+    3. A failing cell splits in two halves, checked the next round; its centre is probed with
+       the tolerance margin too if it is of level ``verdict_probe_level`` or more (a path
+       through an obstacle stops there, not after a descent of the ladder). A probe that hits
+       or a failing cell of the bottom level makes the path invalid; a path is valid once
+       all its cells passed.
+    At most ``levels_above + levels_below + 2`` rounds, each a few array operations: RRT,
+    6 seeds, one run at a time, median time (checks), the gallop's verdicts → dichotomy:
+    apartment 0.138 s (5.5 k) → 0.089 s (3.8 k), doors 0.43 s (16.1 k) → 0.35 s (12.6 k),
+    crate 1.49 s (43.8 k) → 1.20 s (42.4 k), hole 0.30 1.94 s (80 k) → 1.48 s (57 k), the same
+    trees. The cells differ from the gallop's, so an edge grazing an obstacle closer than the
+    tolerance can get the other verdict (both are certified); ``verdicts="gallop"`` runs the
+    prefix search and reads its verdict (replays of trees grown before the dichotomy).
 
 Cost
     One check for an edge blocked at its start; a few for a free edge (its cells grow to
@@ -83,7 +100,7 @@ Why boolean checks, not HPP's distance bounds
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -112,6 +129,13 @@ class ContinuousOptions:
             (one check for an edge blocked at its start).
         probe_above: probe the centre of failing cells longer than a base cell too (else
             only of the shorter ones).
+        verdicts: how ``prefix="none"`` decides: ``"dichotomy"`` over the whole path, or
+            ``"gallop"``, the prefix search stopped at its first hit (module docstring).
+        verdict_level: level of the first cells of a dichotomy (from the path's start).
+        verdict_probe_level: failing cells of a dichotomy from this level on probe their
+            centre with the tolerance margin.
+        verdict_cells: cells of a path's cover checked in its first round of a dichotomy,
+            twice as many each round after (up to ``chunk``).
     """
 
     levels_above: int = 4
@@ -122,8 +146,19 @@ class ContinuousOptions:
     node_clearance: float = 0.5
     probe_first: bool = True
     probe_above: bool = True
+    verdicts: Literal["dichotomy", "gallop"] = "dichotomy"
+    verdict_level: int = 3
+    verdict_probe_level: int = 2
+    verdict_cells: int = 4
 
     def __post_init__(self) -> None:
+        if self.verdicts not in ("dichotomy", "gallop"):
+            raise ValueError(f"verdicts must be 'dichotomy' or 'gallop', got {self.verdicts!r}")
+        if not -self.levels_below <= self.verdict_level <= self.levels_above:
+            raise ValueError(
+                f"verdict_level must be in [-levels_below, levels_above] = "
+                f"[{-self.levels_below}, {self.levels_above}], got {self.verdict_level}"
+            )
         if not 0 <= self.levels_above <= 20 or not 0 <= self.levels_below <= 20:
             raise ValueError(
                 f"levels_above and levels_below must be in [0, 20], got {self.levels_above}, "
@@ -136,6 +171,10 @@ class ContinuousOptions:
             )
         if not 0 <= self.node_clearance <= 1:
             raise ValueError(f"node_clearance must be in [0, 1], got {self.node_clearance}")
+        if not 1 <= self.verdict_cells <= self.chunk:
+            raise ValueError(
+                f"need 1 <= verdict_cells <= chunk, got {self.verdict_cells}, {self.chunk}"
+            )
         if not 2 <= self.cells_per_round <= self.chunk:
             raise ValueError(
                 f"need 2 <= cells_per_round <= chunk, got {self.cells_per_round}, {self.chunk}"
@@ -189,6 +228,7 @@ class ContinuousPathValidation(PathValidation):
         return {
             **super().describe(),
             "tolerance": self.tolerance,
+            "verdicts": self.options.verdicts,
             "margins": [
                 self.margin(k)
                 for k in range(-self.options.levels_below, self.options.levels_above + 1)
@@ -228,6 +268,8 @@ class ContinuousPathValidation(PathValidation):
         if prefix not in PREFIXES:
             raise ValueError(f"prefix must be one of {PREFIXES}, got {prefix!r}")
         opt = self.options
+        if prefix == "none" and opt.verdicts == "dichotomy":
+            return self._verdicts(paths)
         bottom, top = -opt.levels_below, opt.levels_above
         n = self.samples(paths)
         K = len(paths)
@@ -312,4 +354,62 @@ class ContinuousPathValidation(PathValidation):
         t = np.where(valid, paths.length, np.minimum(c, n) * width)
         q = paths.eval(np.arange(K), t)
         q[valid] = paths.Q1[valid]
+        return EdgeResults(t, q, paths.length.copy())
+
+    def _verdicts(self, paths: LocalPaths) -> EdgeResults:
+        """Whether each local path is valid, by a dichotomy over all of it (module
+        docstring); ``t`` is the path's length or 0."""
+        opt = self.options
+        bottom, top = -opt.levels_below, opt.levels_above
+        n = self.samples(paths)
+        width = np.where(n > 0, paths.length / np.maximum(n, 1), 0.0)  # t per base cell
+        bad = np.zeros(len(paths), dtype=bool)
+        alive = np.flatnonzero(n > 0)
+        if alive.size:
+            bad[alive[self._check(paths.Q1[alive], bottom)]] = True
+            alive = alive[~bad[alive]]
+        # the cover of [0, n] in base cells: bounds of cells 2^L, 2^L, 2^(L+1), ... 2^top
+        sizes, total, longest = [], 0.0, float(n[alive].max()) if alive.size else 0.0
+        while total < longest:
+            size = 2.0 ** min(top, opt.verdict_level + max(len(sizes) - 1, 0))
+            sizes.append(size)
+            total += size
+        bounds = np.concatenate([[0.0], np.cumsum(sizes)])
+        cover = np.searchsorted(bounds, n, side="left")  # cells of each path's cover
+        done = np.zeros(len(paths), dtype=np.int64)  # cells of the cover checked so far
+        window = opt.verdict_cells
+        edge, a, b = np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0)
+        probe_edge, probe = np.zeros(0, dtype=np.int64), np.zeros(0)
+        while True:
+            # the next cells of the cover of each path still valid, twice as many each round
+            alive = alive[~bad[alive] & (done[alive] < cover[alive])]
+            counts = np.minimum(window, cover[alive] - done[alive])
+            window = min(2 * window, opt.chunk)
+            more = np.repeat(alive, counts)
+            j = np.arange(more.size) - np.repeat(np.cumsum(counts) - counts, counts) + done[more]
+            done[alive] += counts
+            edge = np.concatenate([edge, more])
+            a = np.concatenate([a, bounds[j]])
+            b = np.concatenate([b, np.minimum(bounds[j + 1], n[more])])
+            if not edge.size:
+                break
+            s = 0.5 * (a + b)
+            level = np.clip(np.ceil(np.log2(b - a) - 1e-12), bottom, top).astype(np.int64)
+            rows = np.concatenate([edge, probe_edge])
+            fails = self._check(
+                paths.eval(rows, np.concatenate([s, probe]) * width[rows]),
+                np.concatenate([level, np.full(probe.size, bottom)]),
+            )
+            bad[probe_edge[fails[edge.size :]]] = True
+            fails = fails[: edge.size]
+            bad[edge[fails & (level <= bottom)]] = True
+            split = fails & ~bad[edge]
+            edge, a, b, s, level = edge[split], a[split], b[split], s[split], level[split]
+            asks = level >= opt.verdict_probe_level
+            probe_edge, probe = edge[asks], s[asks]
+            edge = np.concatenate([edge, edge])
+            a, b = np.concatenate([a, s]), np.concatenate([s, b])
+        t = np.where(bad, 0.0, paths.length)
+        q = paths.Q0.copy()
+        q[~bad] = paths.Q1[~bad]
         return EdgeResults(t, q, paths.length.copy())

@@ -92,6 +92,19 @@ def test_never_accepts_a_colliding_edge_and_stops_within_a_step_of_contact(case)
     at_collision = first <= reach
     assert at_collision.mean() > 0.5, f"{at_collision.mean():.0%} of the stops at a collision"
     assert (near[~at_collision] < first[~at_collision]).all()
+    # verdicts (the dichotomy of prefix="none"): an accepted path never collides either, and
+    # a verdict differs from the prefix search's only on a path that grazes an obstacle
+    # closer than the tolerance (both certified, from different cells)
+    verdicts = validation.validate(paths, "none")
+    whole = np.where(verdicts.valid, paths.length, 0.0)
+    collides = dense_first_hits(exact, res, paths, whole, 0.0)
+    assert np.isinf(collides).all(), f"{np.isfinite(collides).sum()} accepted paths collide"
+    differ = np.flatnonzero(verdicts.valid != result.valid)
+    assert differ.size <= 0.01 * len(paths)
+    if differ.size:
+        sub = paths.take(differ)
+        graze = dense_first_hits(exact, res, sub, sub.length, validation.tolerance + slack)
+        assert np.isfinite(graze).all()
 
 
 def test_results_do_not_depend_on_the_other_edges_of_the_batch():
@@ -180,6 +193,11 @@ def test_options_and_description(hole):
         ContinuousOptions(start_level=9)
     with pytest.raises(ValueError, match="cells_per_round"):
         ContinuousOptions(cells_per_round=0)
+    with pytest.raises(ValueError, match="verdicts must be"):
+        ContinuousOptions(verdicts="bisect")
+    with pytest.raises(ValueError, match="verdict_level"):
+        ContinuousOptions(verdict_level=-6)
+    assert described["verdicts"] == "dichotomy"
     with pytest.raises(ValueError, match="resolution"):
         ContinuousPathValidation(hole.checker, 0.0)
 
@@ -241,3 +259,23 @@ def test_discretized_validation_checks_the_end_first_when_only_the_verdict_is_ne
     assert not result.valid[0] and result.t[0] == 0.0
     longest = validation.validate(paths)
     assert not longest.valid[0] and longest.t[0] > 0.0
+
+
+def test_verdicts_by_dichotomy_cost_fewer_checks_than_the_gallop_and_agree():
+    """The dichotomy of ``prefix="none"`` against the prefix search stopped at its first hit
+    (``verdicts="gallop"``, the older verdicts), on the same apartment edges."""
+    problem = load_problem("apartment")
+    exact = CollisionChecker(problem.space, problem.geometry_model, 0.0)
+    paths = random_edges(problem, exact, np.random.default_rng(8), 400, problem.extend_step)
+    gallop = ContinuousPathValidation(
+        problem.checker, problem.resolution, ContinuousOptions(verdicts="gallop")
+    )
+    checks, valid = {}, {}
+    for validation in (problem.path_validation, gallop):
+        before = problem.checker.stats.checks
+        valid[validation.options.verdicts] = validation.validate(paths, "none").valid
+        checks[validation.options.verdicts] = problem.checker.stats.checks - before
+    np.testing.assert_array_equal(gallop.validate(paths).valid, valid["gallop"])
+    assert 0.1 < valid["dichotomy"].mean() < 0.9
+    assert (valid["dichotomy"] != valid["gallop"]).mean() <= 0.01
+    assert checks["dichotomy"] < 0.9 * checks["gallop"], checks
