@@ -24,13 +24,17 @@ query costs about ``N^0.66``, and each block adds a fixed cost (a 512-node block
 gives 0.51 of the 1 k rate at 100 k nodes against 0.46 for ``r = 1``, for twice the
 indexing time (0.37 s against 0.18 s over 100 k insertions).
 
-Approximate answers (``approximation = ε > 0``): each block answers one KD-tree query per
-search, for its ``(1 + ε)``-approximate nearest embedded point (scipy's ``eps``), with no
-second query to settle it; the buffer's scan stays exact. RRT needs no exact nearest
-neighbour. The nodes of a 100 k RRT tree of hole 0.22 (three blocks), 100 batches of 32
-uniform queries: ``ε = 0.1`` answers 2.7× faster than the exact search, the node found is
-0.4 % farther on average than the exact nearest (99th percentile 4.5 %, worst 6.6 %), and the
-same node for 78 % of the queries; ``ε = 0`` with one query (98.8 % the same node) 1.5×.
+Approximate answers (``approximation = ε > 0``): RRT needs no exact nearest neighbour.
+Each block answers one KD-tree query per search, for its ``(1 + ε)``-approximate nearest
+embedded point (scipy's ``eps``), with no second query to settle it. The buffer's scan
+takes the ``k`` nearest embedded nodes, from the nodes' embeddings kept as they arrive (one
+matrix product, ``k`` argmins); exact distances rank all the candidates. Against the exact
+buffer scan, on RRT trees, 32 queries per call, one process timing both in turn: doors
+0.55× the time at 300 nodes and 0.58× at 1 000, crate 0.62× and 0.65×, the same node as the
+exact search for 99.3–100 % of the queries. The nodes of a 100 k RRT tree of hole 0.22
+(three blocks), 100 batches of 32 uniform queries: ``ε = 0.1`` answers 2.7× faster than
+the exact search, the node found is 0.4 % farther on average than the exact nearest (99th
+percentile 4.5 %, worst 6.6 %), and the same node for 78 % of the queries.
 
 Distances without an embedding fall back to a vectorised brute-force scan: ``O(N)`` exact
 distance evaluations per query (about 20 ns per node and query on this project's machines).
@@ -64,10 +68,11 @@ class NearestNeighbours:
     Args:
         distance: the distance ranking nodes (``d(node → query)``).
         buffer: nodes searched by brute force before they are indexed in a block.
-        k: embedded neighbours fetched per query and block in a first KD-tree call.
+        k: embedded neighbours fetched per query and block in a first KD-tree call (and
+            from the buffer's scan of an approximate search).
         merge_ratio: a new block absorbs the one before it while that one is at most this
             many times its size (>= 1; module docstring).
-        approximation: ``ε`` of the blocks' approximate queries (0: exact answers; module
+        approximation: ``ε`` of the approximate answers (0: exact answers; module
             docstring).
     """
 
@@ -90,6 +95,13 @@ class NearestNeighbours:
         self.merge_ratio = float(merge_ratio)
         self.enabled = distance.embedding(np.zeros((1, distance.space.nq)), False) is not None
         self._blocks: list[_Block] = []
+        # approximate scans: the embedded nodes (both signs of a quaternion side by side),
+        # about the first node's embedding (small values keep the matrix product's rounding
+        # small in a scene hundreds of units across), and their squared norms
+        self._points = np.zeros((0, 0, 0))
+        self._norms = np.zeros((0, 0))
+        self._cached = 0
+        self._origin: np.ndarray | None = None
 
     @property
     def indexed(self) -> int:
@@ -127,6 +139,63 @@ class NearestNeighbours:
         idx[cols[first]], best[cols[first]] = rows[first], d[first]
         return idx + offset, best[k]
 
+    def _nearest_embedded(self, Q: np.ndarray, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Approximate answers: the ``k`` nearest embedded nodes of the buffer (one matrix
+        product) and each block's ``(1 + ε)``-approximate nearest embedded point, ranked by
+        their exact distances."""
+        n, K = len(nodes), len(Q)
+        self._embed(nodes)
+        embedded, _ = self.distance.embedding(Q, all_signs=False)
+        start = self.indexed
+        if start < n:  # ‖p − e‖² − ‖e‖² of the buffer's points, the k nearest of each query
+            signs, dim = self._points.shape[1:]
+            D = (embedded - self._origin) @ self._points[start:n].reshape(-1, dim).T
+            D *= -2.0
+            D += self._norms[start:n].reshape(-1)
+            k = min(self.k, D.shape[1])
+            rows = np.empty((K, k), dtype=np.int64)
+            for j in range(k):  # k argmins: numpy's argpartition costs 40x one of them
+                rows[:, j] = D.argmin(axis=1)
+                D[np.arange(K), rows[:, j]] = np.inf
+            candidates = start + rows // signs
+            d = self.distance.rows(nodes[candidates.ravel()], np.repeat(Q, k, axis=0))
+            d = d.reshape(K, k)
+            col = np.lexsort((candidates, d))[:, 0]  # per query: nearest, ties by index
+            idx, best = candidates[np.arange(K), col], d[np.arange(K), col]
+        else:
+            idx, best = np.zeros(K, dtype=np.int64), np.full(K, np.inf)
+        for block in self._blocks:  # exact distances bound each block's search
+            bound = best.max() * (1 + 1e-9) + 1e-12
+            e, p = block.kd.query(embedded, k=1, distance_upper_bound=bound, eps=self.approximation)
+            found = np.flatnonzero(np.isfinite(e))
+            owner = block.owner[p[found]]
+            d = self.distance.rows(nodes[owner], Q[found])
+            better = (d < best[found]) | ((d == best[found]) & (owner < idx[found]))
+            idx[found[better]], best[found[better]] = owner[better], d[better]
+        return idx, best
+
+    def _embed(self, nodes: np.ndarray) -> None:
+        """Keep the embeddings of the nodes added since the last call (approximate scans)."""
+        n = len(nodes)
+        if self._cached >= n:
+            return
+        new = nodes[self._cached : n]
+        points, _ = self.distance.embedding(new, all_signs=True)
+        if self._origin is None:
+            self._origin = points[0].copy()
+        points = points - self._origin
+        points = points.reshape(-1, len(new), points.shape[1]).transpose(1, 0, 2)
+        if len(self._points) < n:
+            grown = np.zeros((max(2 * len(self._points), n, 64), *points.shape[1:]))
+            norms = np.zeros(grown.shape[:2])
+            if self._cached:
+                grown[: self._cached] = self._points[: self._cached]
+                norms[: self._cached] = self._norms[: self._cached]
+            self._points, self._norms = grown, norms
+        self._points[self._cached : n] = points
+        self._norms[self._cached : n] = (points * points).sum(-1)
+        self._cached = n
+
     def nearest(self, Q: np.ndarray, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Index of and exact distance to the nearest row of ``nodes`` for each row of ``Q``
         (ties: the lowest index).
@@ -136,6 +205,8 @@ class NearestNeighbours:
         all queries at once."""
         Q = np.atleast_2d(Q)
         self._refresh(nodes)
+        if self.enabled and self.approximation > 0:
+            return self._nearest_embedded(Q, nodes)
         if not self._blocks:
             return self._scan(Q, nodes, 0)
         embedded, _ = self.distance.embedding(Q, all_signs=False)
@@ -165,16 +236,12 @@ class NearestNeighbours:
         The embedding is tight near the query, so ``k = 4`` settles almost every query in
         one KD-tree call (no ball queries, no Python loop over queries); the largest best
         distance bounds the KD-tree's search (points beyond it cannot be nearer), which
-        makes the blocks after the first nearly free. With an ``approximation``, one query of
-        the approximate nearest point, and no second."""
+        makes the blocks after the first nearly free."""
         points = len(block.owner)
-        approximate = self.approximation > 0
-        todo, k = np.arange(len(Q)), 1 if approximate else min(self.k, points)
+        todo, k = np.arange(len(Q)), min(self.k, points)
         while todo.size:
             bound = best[todo].max() * (1 + 1e-9) + 1e-12  # inf until every query has one
-            e, p = block.kd.query(
-                embedded[todo], k=k, distance_upper_bound=bound, eps=self.approximation
-            )
+            e, p = block.kd.query(embedded[todo], k=k, distance_upper_bound=bound)
             e, p = e.reshape(todo.size, k), p.reshape(todo.size, k)
             found = np.isfinite(e)  # points beyond the bound are not returned
             owners = block.owner[np.where(found, p, 0)]
@@ -185,7 +252,7 @@ class NearestNeighbours:
             dd, oo = d[rows, col], owners[rows, col]
             better = (dd < best[todo]) | ((dd == best[todo]) & (oo < idx[todo]))
             idx[todo[better]], best[todo[better]] = oo[better], dd[better]
-            if k >= points or approximate:
+            if k >= points:
                 return
             todo = todo[e[:, -1] <= best[todo] * (1 + 1e-9) + 1e-12]
             k = min(4 * k, points)

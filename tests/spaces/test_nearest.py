@@ -136,3 +136,29 @@ def test_approximate_answers_are_real_nodes_a_few_per_cent_farther_at_most(hole)
 def test_a_negative_approximation_is_refused(hole):
     with pytest.raises(ValueError, match="approximation must be finite and >= 0, got -0.1"):
         NearestNeighbours(hole.space.metric, approximation=-0.1)
+
+
+@pytest.mark.parametrize("name", ["hole", "doors"])
+def test_approximate_scans_of_a_growing_tree_far_from_the_origin(name):
+    """The buffer's approximate scan (embeddings kept as nodes arrive, one matrix product):
+    nodes hundreds of metres from the origin, added between queries, answer as a fresh index
+    does, mostly with the exact nearest and at worst a few per cent farther."""
+    space = load_problem(name).space
+    rng = np.random.default_rng(9)
+    far = space.sample(rng, 1)[0]
+    far[:2] += 300.0  # a scene hundreds of metres across
+    nodes = space.integrates(
+        np.repeat(far[None, :], 1200, 0), rng.normal(size=(1200, space.nv)) * 0.3
+    )
+    grown = NearestNeighbours(space.metric, approximation=0.1)
+    ratios = []
+    for n in (50, 200, 511, 700, 1200):  # the buffer, then a block and a buffer
+        Q = space.integrates(np.repeat(far[None, :], 64, 0), rng.normal(size=(64, space.nv)))
+        idx, dist = grown.nearest(Q, nodes[:n])
+        fresh = NearestNeighbours(space.metric, approximation=0.1)
+        np.testing.assert_array_equal(idx, fresh.nearest(Q, nodes[:n])[0])
+        np.testing.assert_allclose(dist, space.metric.rows(nodes[idx], Q))
+        ratios.append(dist / _brute(space.metric, nodes[:n], Q)[1])
+    ratio = np.concatenate(ratios)
+    assert (ratio >= 1 - 1e-12).all()
+    assert (ratio < 1 + 1e-9).mean() > 0.95 and ratio.max() < 1.1
