@@ -2,6 +2,7 @@
 
     python benchmarks/validation_cost.py [--problems hole,silencer,apartment,apartment:bezier]
                                          [--edges 1024] [--rounds 40] [--threads 1]
+                                         [--prefix longest|found|none]
 
 Edges like a planner's, from trees grown by the problem's planners (continuous validation):
 
@@ -22,6 +23,12 @@ the discretized one, where its time per edge goes. Ratios are continuous over ea
 discretized variant, measured in the same run. A last table gives what an HPP-style
 distance-bound validation would pay per configuration: ``pin.computeDistances`` against one
 batched boolean check, on the same configurations.
+
+``--prefix`` is what each validation computes (``validate(paths, prefix)``): the longest
+valid prefix (the default), the prefix up to the first contact found, or only the verdict
+(``none``: goal links, joins, shortcuts, extensions that add no prefix); with ``none`` a
+fourth row gives the continuous validation's older verdicts (``verdicts="gallop"``: the
+prefix search stopped at its first hit) against its dichotomy.
 """
 
 from __future__ import annotations
@@ -38,6 +45,7 @@ import pinocchio as pin
 from hpp_irrt import RRT, RRTConnect, load_problem
 from hpp_irrt.validation import (
     CollisionChecker,
+    ContinuousOptions,
     ContinuousPathValidation,
     DiscretizedPathValidation,
     certified_margin,
@@ -74,21 +82,25 @@ def connect_edges(problem, rounds: int, n: int, rng: np.random.Generator):
     return paths.take(np.flatnonzero(joined))
 
 
-def validations(problem, threads: int) -> dict:
+def validations(problem, threads: int, prefix: str) -> dict:
     space, geometry, res = problem.space, problem.geometry_model, problem.resolution
     margin = certified_margin(res, space.point_speed)
 
     def checker(m: float) -> CollisionChecker:
         return CollisionChecker(space, geometry, m, n_threads=threads)
 
-    return {
+    found = {
         "continuous": ContinuousPathValidation(checker(0.0), res),
         "discretized certified": DiscretizedPathValidation(checker(margin), res),
         "discretized margin 0": DiscretizedPathValidation(checker(0.0), res),
     }
+    if prefix == "none":
+        gallop = ContinuousOptions(verdicts="gallop")
+        found["continuous gallop"] = ContinuousPathValidation(checker(0.0), res, gallop)
+    return found
 
 
-def measure(validation, paths, repeat: int) -> tuple[float, float, float, np.ndarray]:
+def measure(validation, paths, repeat: int, prefix: str) -> tuple[float, float, float, np.ndarray]:
     """(checks per edge, best seconds per edge, batched collision calls per batch, valid
     prefix) in planner-sized batches. The calls per batch are the rounds of the validation's
     search (times the margin levels of a round, for the continuous one): each costs a fixed
@@ -101,7 +113,7 @@ def measure(validation, paths, repeat: int) -> tuple[float, float, float, np.nda
         start = time.perf_counter()
         t = np.concatenate(
             [
-                validation.validate(paths.take(np.arange(i, min(i + BATCH, len(paths))))).t
+                validation.validate(paths.take(np.arange(i, min(i + BATCH, len(paths)))), prefix).t
                 for i in range(0, len(paths), BATCH)
             ]
         )
@@ -132,12 +144,13 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--prefix", default="longest", choices=["longest", "found", "none"])
     args = parser.parse_args()
     logging.basicConfig(level=logging.WARNING)
     print(
         f"{os.cpu_count()} cores, {platform.processor() or platform.machine()}, "
         f"pin {pin.__version__}; {args.edges} edges of each kind, batches of {BATCH}, "
-        f"{args.threads} thread(s), best of {args.repeat}"
+        f"{args.threads} thread(s), best of {args.repeat}, prefix={args.prefix!r}"
     )
     header = (
         f"{'problem':18s} {'edges':8s} {'validation':22s} {'checks/edge':>11s} "
@@ -154,8 +167,8 @@ def main() -> None:
         for kind, make in (("extend", extend_edges), ("connect", connect_edges)):
             paths = make(problem, args.rounds, args.edges, rng)
             found = {}
-            for label, validation in validations(problem, args.threads).items():
-                found[label] = measure(validation, paths, args.repeat)
+            for label, validation in validations(problem, args.threads, args.prefix).items():
+                found[label] = measure(validation, paths, args.repeat, args.prefix)
             checks, seconds, _, _ = found["continuous"]
             for label, (c, s, calls, t) in found.items():
                 ratios = "" if label == "continuous" else f"{checks / c:8.2f} {seconds / s:7.2f}"
@@ -165,7 +178,7 @@ def main() -> None:
                     f"{np.mean(t >= paths.length):6.0%} {fraction:8.2f} {ratios}"
                 )
             costs.append((entry, distance_cost(problem, paths, args.threads)))
-    print("ratios: continuous / discretized on the same edges (< 1: continuous is cheaper)")
+    print("ratios: continuous over each other row, on the same edges (< 1: continuous is cheaper)")
     print(f"\n{'problem':18s} {'computeDistances us':>20s} {'batched check us':>17s} {'x':>6s}")
     for entry, (exact, boolean) in costs[::2]:
         print(f"{entry:18s} {exact * 1e6:20.1f} {boolean * 1e6:17.1f} {exact / boolean:6.1f}")
