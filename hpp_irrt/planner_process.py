@@ -40,7 +40,7 @@ from .forces import Forces
 from .planners import IRRT, IRRTOptions, PlannerStats, Solution, interactive_planner
 from .planners.termination import AnyOf, TerminationCondition
 from .problem import Problem, load_problem
-from .records import fingerprint_differences, problem_fingerprint
+from .records import fingerprint_differences, problem_fingerprint, validation_options
 
 log = logging.getLogger(__name__)
 
@@ -70,6 +70,7 @@ def rebuild_problem(recipe: dict[str, Any]) -> Problem:
         security_margin=fingerprint["security_margin"],
         steering=fingerprint["steering"],
         distance=fingerprint["distance"],
+        validation_options=validation_options(fingerprint),
     )
     differences = fingerprint_differences(fingerprint, problem_fingerprint(problem))
     if differences:

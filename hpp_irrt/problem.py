@@ -64,7 +64,7 @@ from .steering import SteeringMethod, make_steering
 from .steering.point_speed import lever_arms
 from .validation.base import PathValidation
 from .validation.collision import CollisionChecker
-from .validation.continuous import ContinuousPathValidation
+from .validation.continuous import ContinuousOptions, ContinuousPathValidation
 from .validation.discretized import DiscretizedPathValidation, certified_margin
 
 if sys.version_info >= (3, 11):
@@ -110,6 +110,9 @@ class Problem:
             margin, :class:`~hpp_irrt.validation.ContinuousPathValidation`) or
             ``"discretized"`` (samples every ``resolution``, certified by the checker's
             security margin, :class:`~hpp_irrt.validation.DiscretizedPathValidation`).
+        validation_options: options of the continuous validation
+            (:class:`~hpp_irrt.validation.ContinuousOptions` fields, e.g. ``{"verdicts":
+            "gallop"}``, which replays records made before the dichotomy verdicts).
         security_margin: collision margin (m), honoured by every check; ``None`` means 0 with
             continuous validation and :func:`certified_margin` with discretized validation
             (which makes its edges collision free between samples too; 0 leaves them
@@ -140,6 +143,7 @@ class Problem:
         rotation_weight: float | None = None,
         security_margin: float | None = None,
         validation: str = "continuous",
+        validation_options: dict[str, Any] | None = None,
         steering: str | dict[str, Any] = "straight",
         distance: str | dict[str, Any] = "weighted",
         guide: np.ndarray | None = None,
@@ -187,9 +191,7 @@ class Problem:
         self.security_margin = float(security_margin)
         self.geometry_model = build_collision_model(robot, scene)
         self.checker = CollisionChecker(self.space, self.geometry_model, self.security_margin)
-        self.path_validation: PathValidation = VALIDATIONS[validation](
-            self.checker, self.resolution
-        )
+        self.path_validation: PathValidation = self._validation(validation, validation_options)
         self.steering: SteeringMethod = make_steering(self.space, _spec(steering, name))
         self.distance: Distance = make_distance(self.space, _spec(distance, name))
         start = self.check_query(start, "start")
@@ -240,6 +242,21 @@ class Problem:
         full_upper = model.upperPositionLimit.copy()
         full_lower[:dims], full_upper[:dims] = lower, upper
         return full_lower, full_upper
+
+    def _validation(self, kind: str, options: dict[str, Any] | None) -> PathValidation:
+        """The path validation ``kind`` with its ``options`` (continuous only)."""
+        if kind != "continuous":
+            if options:
+                raise ProblemError(
+                    f"{self.name}: validation_options {options} are for the continuous "
+                    f"validation, not {kind!r}"
+                )
+            return VALIDATIONS[kind](self.checker, self.resolution)
+        try:
+            settings = ContinuousOptions(**(options or {}))
+        except (TypeError, ValueError) as exc:
+            raise ProblemError(f"{self.name}: validation_options {options}: {exc}") from exc
+        return ContinuousPathValidation(self.checker, self.resolution, settings)
 
     def check_query(self, q, what: str) -> np.ndarray:
         """Validate a query configuration: raises naming the value, the colliding pair, or —

@@ -155,6 +155,7 @@ def problem_fingerprint(problem: Problem) -> dict[str, Any]:
         "rotation_weight": space.rotation_weight,
         "security_margin": problem.security_margin,
         "validation": problem.path_validation.kind,
+        "verdicts": getattr(getattr(problem.path_validation, "options", None), "verdicts", None),
         "steering": problem.steering.describe(),
         "distance": problem.distance.describe(),
         "local_path": local_path_description(problem)["kind"],
@@ -165,8 +166,27 @@ def problem_fingerprint(problem: Problem) -> dict[str, Any]:
     }
 
 
+def with_legacy_fields(fingerprint: Mapping[str, Any]) -> dict[str, Any]:
+    """A recorded fingerprint with the fields it predates filled in as its tree was grown:
+    ``verdicts`` ``"gallop"`` for a continuous validation (records older than the
+    dichotomy verdicts), ``None`` for a discretized one."""
+    out = dict(fingerprint)
+    if "verdicts" not in out:
+        out["verdicts"] = "gallop" if out.get("validation") == "continuous" else None
+    return out
+
+
+def validation_options(fingerprint: Mapping[str, Any]) -> dict[str, Any] | None:
+    """The ``validation_options`` of :class:`~hpp_irrt.problem.Problem` that rebuild a
+    recorded fingerprint's validation."""
+    verdicts = with_legacy_fields(fingerprint)["verdicts"]
+    return None if verdicts is None else {"verdicts": verdicts}
+
+
 def fingerprint_differences(recorded: Mapping[str, Any], given: Mapping[str, Any]) -> list[str]:
-    """What differs between two fingerprints, one phrase per field (empty: the same)."""
+    """What differs between two fingerprints, one phrase per field (empty: the same); the
+    recorded one read with :func:`with_legacy_fields`."""
+    recorded = with_legacy_fields(recorded)
     out = []
     for key in recorded.keys() | given.keys():
         a, b = recorded.get(key), given.get(key)
@@ -212,10 +232,11 @@ def _options_from_dict(data: dict[str, Any], planner: str = "irrt") -> IRRTOptio
     from .planners import INTERACTIVE_PLANNERS
 
     data = dict(data)
-    # records written before these options existed grew their trees with every prefix and
-    # exact nearest neighbours
+    # records written before these options existed grew their trees with every prefix,
+    # exact nearest neighbours, and (approximate ones) an exact scan of the newest nodes
     data.setdefault("partial", "always")
     data.setdefault("nearest_approximation", 0.0)
+    data.setdefault("nearest_scan", "exact")
     forces = ForceOptions(**data.pop("forces", {}))
     sampling = SamplingOptions(**data.pop("sampling", {}))
     options = INTERACTIVE_PLANNERS.get(planner, INTERACTIVE_PLANNERS["irrt"]).Options
@@ -304,6 +325,7 @@ class Record:
             rotation_weight=fingerprint.get("rotation_weight"),
             security_margin=fingerprint.get("security_margin"),
             validation=fingerprint.get("validation", "discretized"),
+            validation_options=validation_options(fingerprint),
             **{part: fingerprint[part] for part in ("steering", "distance") if part in fingerprint},
         )
 
@@ -699,6 +721,8 @@ __all__ = [
     "events_digest",
     "file_digest",
     "fingerprint_differences",
+    "validation_options",
+    "with_legacy_fields",
     "local_path_description",
     "problem_fingerprint",
     "run_record",

@@ -158,6 +158,7 @@ def test_fingerprint_differences_name_each_field():
         "resolution: recorded 0.01, given 0.005",
         f"security_margin: recorded 0.0, given {other['security_margin']!r}",
         "validation: recorded 'continuous', given 'discretized'",
+        "verdicts: recorded 'dichotomy', given None",
     ]
 
 
@@ -222,5 +223,38 @@ def test_a_record_older_than_the_extension_options_replays_as_it_was_grown():
 
     old = _options_from_dict({}, "irrt")
     assert old.partial == "always" and old.nearest_approximation == 0.0
+    assert old.nearest_scan == "exact"  # approximate searches before the embedded scan
     new = _options_from_dict({"partial": "adaptive", "nearest_approximation": 0.1}, "birrt")
     assert new.partial == "adaptive" and new.nearest_approximation == 0.1
+    assert new.nearest_scan == "exact"
+    newest = _options_from_dict({"nearest_scan": "embedded"}, "irrt")
+    assert newest.nearest_scan == "embedded"
+
+
+def test_a_record_older_than_the_dichotomy_verdicts_replays_with_the_gallop():
+    """Fingerprints without ``verdicts`` were grown with the prefix search's verdicts: the
+    record's problem is rebuilt so, and a problem with the dichotomy is told apart."""
+    problem = load_problem("easy")
+    recorded = problem_fingerprint(problem)
+    assert recorded["verdicts"] == "dichotomy"
+    record = record_session(problem)
+    record.problem = {k: v for k, v in recorded.items() if k != "verdicts"}
+    rebuilt = record.load_problem()
+    assert rebuilt.path_validation.options.verdicts == "gallop"
+    record.check_problem(rebuilt)  # the same problem as recorded
+    with pytest.raises(RecordError, match="verdicts: recorded 'gallop', given 'dichotomy'"):
+        record.check_problem(problem)
+    discretized = problem_fingerprint(load_problem("easy", validation="discretized"))
+    assert discretized["verdicts"] is None
+    assert fingerprint_differences({**discretized, "verdicts": None}, discretized) == []
+
+
+def test_validation_options_are_checked():
+    from hpp_irrt.errors import ProblemError
+
+    with pytest.raises(ProblemError, match="verdicts must be"):
+        load_problem("easy", validation_options={"verdicts": "bisect"})
+    with pytest.raises(ProblemError, match="unexpected keyword argument 'levels'"):
+        load_problem("easy", validation_options={"levels": 3})
+    with pytest.raises(ProblemError, match="are for the continuous validation"):
+        load_problem("easy", validation="discretized", validation_options={"verdicts": "gallop"})

@@ -138,8 +138,14 @@ class Planner(ABC):
         ``d(q → node)`` (the way the solution runs) and steers reversed local paths."""
         distance = self.distance.reversed() if from_goal else self.distance
         approximation = getattr(self.options, "nearest_approximation", 0.0)
+        scan = getattr(self.options, "nearest_scan", "embedded")
         return Tree(
-            self.problem.space, root, distance, self.steering.n_params, approximation=approximation
+            self.problem.space,
+            root,
+            distance,
+            self.steering.n_params,
+            approximation=approximation,
+            scan=scan,
         )
 
     def tree_path(self, tree: Tree, i: int, steering: SteeringMethod | None = None) -> Path:

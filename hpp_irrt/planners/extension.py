@@ -82,17 +82,25 @@ class GrowthOptions:
             is the ``(1 + ε)``-approximate nearest in the search's embedding, 0.4 % farther
             than the exact nearest on average at ``ε = 0.1``, and the search at 100 k nodes
             2.7× faster (:mod:`hpp_irrt.spaces.nearest`); 0: exact.
+        nearest_scan: how that approximate search scans the newest nodes: ``"embedded"``
+            (one matrix product over their kept embeddings) or ``"exact"`` (records made
+            before it replay with it).
     """
 
     partial: Partial = "adaptive"
     partial_rate: float = 0.05
     nearest_approximation: float = 0.1
+    nearest_scan: str = "embedded"
 
     def __post_init__(self) -> None:
         if self.partial not in PARTIALS:
             raise ValueError(f"partial must be one of {PARTIALS}, got {self.partial!r}")
         if not 0.0 <= self.partial_rate <= 1.0:
             raise ValueError(f"partial_rate must be in [0, 1], got {self.partial_rate}")
+        if self.nearest_scan not in ("embedded", "exact"):
+            raise ValueError(
+                f"nearest_scan must be 'embedded' or 'exact', got {self.nearest_scan!r}"
+            )
         if not 0.0 <= self.nearest_approximation < np.inf:
             raise ValueError(
                 f"nearest_approximation must be finite and >= 0, got {self.nearest_approximation}"

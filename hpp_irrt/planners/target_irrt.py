@@ -247,6 +247,7 @@ class TargetIRRT(IRRT):
             0,
             capacity=max(1024, len(nodes)),
             approximation=tree.approximation,
+            scan=tree.scan,
         )
         if len(nodes) > 1:
             new.add_many(nodes[1:], parents[1:])

@@ -34,6 +34,7 @@ class Tree:
         capacity: initial node capacity (doubles when full).
         approximation: ``ε`` of the nearest-neighbour search (0: exact;
             :class:`~hpp_irrt.spaces.nearest.NearestNeighbours`).
+        scan: how an approximate search scans the newest nodes (``NearestNeighbours``).
     """
 
     def __init__(
@@ -44,6 +45,7 @@ class Tree:
         n_params: int = 0,
         capacity: int = 1024,
         approximation: float = 0.0,
+        scan: str = "embedded",
     ) -> None:
         self.space = space
         self.distance = distance if distance is not None else space.metric
@@ -55,7 +57,7 @@ class Tree:
         self.goal_distance = np.full(capacity, np.inf)
         #: order in which nodes were added, as the planner iteration that added them
         self.iteration = np.zeros(capacity, dtype=np.int64)
-        self._index = NearestNeighbours(self.distance, approximation=approximation)
+        self._index = NearestNeighbours(self.distance, approximation=approximation, scan=scan)
         #: extensions tried from this tree's nodes, and those valid to their end
         self.attempts, self.advances = 0, 0
         self.n = 0
@@ -68,6 +70,11 @@ class Tree:
     def approximation(self) -> float:
         """``ε`` of the nearest-neighbour search (0: exact)."""
         return self._index.approximation
+
+    @property
+    def scan(self) -> str:
+        """How an approximate search scans the newest nodes."""
+        return self._index.scan
 
     @property
     def nodes(self) -> np.ndarray:

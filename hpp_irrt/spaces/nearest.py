@@ -74,6 +74,9 @@ class NearestNeighbours:
             many times its size (>= 1; module docstring).
         approximation: ``ε`` of the approximate answers (0: exact answers; module
             docstring).
+        scan: how an approximate search scans the buffer: ``"embedded"`` (the kept
+            embeddings, module docstring) or ``"exact"`` (exact distances, as before
+            ``fc08e9a``: records made then replay with it).
     """
 
     def __init__(
@@ -83,7 +86,11 @@ class NearestNeighbours:
         k: int = 4,
         merge_ratio: float = 4.0,
         approximation: float = 0.0,
+        scan: str = "embedded",
     ) -> None:
+        if scan not in ("embedded", "exact"):
+            raise ValueError(f"scan must be 'embedded' or 'exact', got {scan!r}")
+        self.scan = scan
         if not merge_ratio >= 1.0:
             raise ValueError(f"merge_ratio must be >= 1, got {merge_ratio}")
         if not 0.0 <= approximation < np.inf:
@@ -147,7 +154,9 @@ class NearestNeighbours:
         self._embed(nodes)
         embedded, _ = self.distance.embedding(Q, all_signs=False)
         start = self.indexed
-        if start < n:  # ‖p − e‖² − ‖e‖² of the buffer's points, the k nearest of each query
+        if start < n and self.scan == "exact":
+            idx, best = self._scan(Q, nodes[start:], start)
+        elif start < n:  # ‖p − e‖² − ‖e‖² of the buffer's points, the k nearest of each query
             signs, dim = self._points.shape[1:]
             D = (embedded - self._origin) @ self._points[start:n].reshape(-1, dim).T
             D *= -2.0

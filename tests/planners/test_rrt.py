@@ -160,3 +160,9 @@ def test_rrt_trees_search_approximate_nearest_neighbours_by_default(hole):
     assert exact.trees[0]._index.approximation == 0.0
     with pytest.raises(ValueError, match="nearest_approximation must be finite and >= 0"):
         RRTOptions(nearest_approximation=-1)
+    assert planner.trees[0].scan == "embedded"
+    replayed = RRT(hole, RRTOptions(nearest_scan="exact"), seed=0)
+    replayed.start_solve()
+    assert replayed.trees[0].scan == "exact"
+    with pytest.raises(ValueError, match="nearest_scan must be 'embedded' or 'exact'"):
+        RRTOptions(nearest_scan="kd")

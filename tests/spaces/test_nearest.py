@@ -162,3 +162,18 @@ def test_approximate_scans_of_a_growing_tree_far_from_the_origin(name):
     ratio = np.concatenate(ratios)
     assert (ratio >= 1 - 1e-12).all()
     assert (ratio < 1 + 1e-9).mean() > 0.95 and ratio.max() < 1.1
+
+
+def test_an_approximate_search_with_the_exact_scan_answers_exactly_within_the_buffer(hole):
+    """``scan="exact"`` (records made before the embedded scan): the newest nodes are
+    scanned with exact distances, so a tree still inside its buffer gets exact answers."""
+    space = hole.space
+    rng = np.random.default_rng(2)
+    nodes = space.sample(rng, 400)
+    Q = space.sample(rng, 100)
+    idx, dist = NearestNeighbours(space.metric, approximation=0.1, scan="exact").nearest(Q, nodes)
+    exact_idx, exact = _brute(space.metric, nodes, Q)
+    np.testing.assert_array_equal(idx, exact_idx)
+    np.testing.assert_allclose(dist, exact)
+    with pytest.raises(ValueError, match="scan must be 'embedded' or 'exact', got 'kd'"):
+        NearestNeighbours(space.metric, approximation=0.1, scan="kd")
