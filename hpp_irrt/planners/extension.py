@@ -42,6 +42,7 @@ from typing import Literal
 
 import numpy as np
 
+from ..spaces.nearest import SCANS
 from ..steering.base import SteeringMethod
 from .tree import Tree
 
@@ -97,7 +98,7 @@ class GrowthOptions:
             raise ValueError(f"partial must be one of {PARTIALS}, got {self.partial!r}")
         if not 0.0 <= self.partial_rate <= 1.0:
             raise ValueError(f"partial_rate must be in [0, 1], got {self.partial_rate}")
-        if self.nearest_scan not in ("embedded", "exact"):
+        if self.nearest_scan not in SCANS:
             raise ValueError(
                 f"nearest_scan must be 'embedded' or 'exact', got {self.nearest_scan!r}"
             )

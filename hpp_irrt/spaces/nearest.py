@@ -47,6 +47,9 @@ from scipy.spatial import cKDTree
 
 from .distances import Distance
 
+#: how an approximate search scans the buffer (``NearestNeighbours(scan=...)``)
+SCANS = ("embedded", "exact")
+
 
 class _Block:
     """A KD-tree over the embedded nodes ``[start, stop)``."""
@@ -88,7 +91,7 @@ class NearestNeighbours:
         approximation: float = 0.0,
         scan: str = "embedded",
     ) -> None:
-        if scan not in ("embedded", "exact"):
+        if scan not in SCANS:
             raise ValueError(f"scan must be 'embedded' or 'exact', got {scan!r}")
         self.scan = scan
         if not merge_ratio >= 1.0:
@@ -147,30 +150,16 @@ class NearestNeighbours:
         return idx + offset, best[k]
 
     def _nearest_embedded(self, Q: np.ndarray, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Approximate answers: the ``k`` nearest embedded nodes of the buffer (one matrix
-        product) and each block's ``(1 + ε)``-approximate nearest embedded point, ranked by
-        their exact distances."""
+        """Approximate answers: the buffer's nearest (:meth:`_scan_embedded`, or the exact
+        :meth:`_scan`) and each block's ``(1 + ε)``-approximate nearest embedded point,
+        ranked by their exact distances."""
         n, K = len(nodes), len(Q)
-        self._embed(nodes)
         embedded, _ = self.distance.embedding(Q, all_signs=False)
         start = self.indexed
         if start < n and self.scan == "exact":
             idx, best = self._scan(Q, nodes[start:], start)
-        elif start < n:  # ‖p − e‖² − ‖e‖² of the buffer's points, the k nearest of each query
-            signs, dim = self._points.shape[1:]
-            D = (embedded - self._origin) @ self._points[start:n].reshape(-1, dim).T
-            D *= -2.0
-            D += self._norms[start:n].reshape(-1)
-            k = min(self.k, D.shape[1])
-            rows = np.empty((K, k), dtype=np.int64)
-            for j in range(k):  # k argmins: numpy's argpartition costs 40x one of them
-                rows[:, j] = D.argmin(axis=1)
-                D[np.arange(K), rows[:, j]] = np.inf
-            candidates = start + rows // signs
-            d = self.distance.rows(nodes[candidates.ravel()], np.repeat(Q, k, axis=0))
-            d = d.reshape(K, k)
-            col = np.lexsort((candidates, d))[:, 0]  # per query: nearest, ties by index
-            idx, best = candidates[np.arange(K), col], d[np.arange(K), col]
+        elif start < n:
+            idx, best = self._scan_embedded(Q, embedded, nodes)
         else:
             idx, best = np.zeros(K, dtype=np.int64), np.full(K, np.inf)
         for block in self._blocks:  # exact distances bound each block's search
@@ -182,6 +171,28 @@ class NearestNeighbours:
             better = (d < best[found]) | ((d == best[found]) & (owner < idx[found]))
             idx[found[better]], best[found[better]] = owner[better], d[better]
         return idx, best
+
+    def _scan_embedded(
+        self, Q: np.ndarray, embedded: np.ndarray, nodes: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The buffer's ``k`` nearest embedded nodes of each query (``‖p − e‖² − ‖e‖²`` by
+        one matrix product over the kept embeddings), the nearest of them by exact distance
+        (ties: the lowest index)."""
+        self._embed(nodes)
+        start, n, K = self.indexed, len(nodes), len(Q)
+        signs, dim = self._points.shape[1:]
+        D = (embedded - self._origin) @ self._points[start:n].reshape(-1, dim).T
+        D *= -2.0
+        D += self._norms[start:n].reshape(-1)
+        k = min(self.k, D.shape[1])
+        rows = np.empty((K, k), dtype=np.int64)
+        for j in range(k):  # k argmins: numpy's argpartition costs 40x one of them
+            rows[:, j] = D.argmin(axis=1)
+            D[np.arange(K), rows[:, j]] = np.inf
+        candidates = start + rows // signs
+        d = self.distance.rows(nodes[candidates.ravel()], np.repeat(Q, k, axis=0)).reshape(K, k)
+        col = np.lexsort((candidates, d))[:, 0]  # per query: nearest, ties by index
+        return candidates[np.arange(K), col], d[np.arange(K), col]
 
     def _embed(self, nodes: np.ndarray) -> None:
         """Keep the embeddings of the nodes added since the last call (approximate scans)."""

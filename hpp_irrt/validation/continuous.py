@@ -247,6 +247,11 @@ class ContinuousPathValidation(PathValidation):
         step = self.resolution * self.space.point_speed
         return np.ceil(paths.length * np.where(bad, 0.0, speed) / step - 1e-9).astype(np.int64)
 
+    def _base_cells(self, paths: LocalPaths) -> tuple[np.ndarray, np.ndarray]:
+        """Base cells ``n`` of each path and their length in its parameter ``t``."""
+        n = self.samples(paths)
+        return n, np.where(n > 0, paths.length / np.maximum(n, 1), 0.0)
+
     def _check(self, Q: np.ndarray, level: np.ndarray | int) -> np.ndarray:
         """Collision flags of ``Q``, row ``i`` at the margin of ``level[i]`` (or of ``level``
         for all): one batched call per level present."""
@@ -271,9 +276,8 @@ class ContinuousPathValidation(PathValidation):
         if prefix == "none" and opt.verdicts == "dichotomy":
             return self._verdicts(paths)
         bottom, top = -opt.levels_below, opt.levels_above
-        n = self.samples(paths)
+        n, width = self._base_cells(paths)
         K = len(paths)
-        width = np.where(n > 0, paths.length / np.maximum(n, 1), 0.0)  # t per base cell
         c = np.zeros(K)  # certified prefix, in base cells
         end = n.astype(float)  # stop when c reaches it: n, or one cell before a known hit
         back = 0.5 * opt.node_clearance  # back-off of a stopped edge's end, in base cells
@@ -361,8 +365,7 @@ class ContinuousPathValidation(PathValidation):
         docstring); ``t`` is the path's length or 0."""
         opt = self.options
         bottom, top = -opt.levels_below, opt.levels_above
-        n = self.samples(paths)
-        width = np.where(n > 0, paths.length / np.maximum(n, 1), 0.0)  # t per base cell
+        n, width = self._base_cells(paths)
         bad = np.zeros(len(paths), dtype=bool)
         alive = np.flatnonzero(n > 0)
         if alive.size:
