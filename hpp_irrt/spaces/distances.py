@@ -224,7 +224,8 @@ class WeightedDistance(Distance):
 
     def norms(self, V: np.ndarray) -> np.ndarray:
         """Weighted norms of tangent vectors (rows of ``V``)."""
-        return np.linalg.norm(np.atleast_2d(V) * self.tangent_weights, axis=1)
+        X = np.atleast_2d(V) * self.tangent_weights
+        return np.sqrt((X * X).sum(axis=1))  # np.linalg.norm's sum, without its overhead
 
     def _broadcast(self, A, B):
         idx = self._vector_idx

@@ -26,6 +26,7 @@ class StraightPaths(LocalPaths):
         space: the configuration space.
         Q0, Q1: end configurations, shape (K, nq).
         V: ``Q1 ⊖ Q0`` if already known (saves a Pinocchio call).
+        length: ``‖W·V‖`` if already known (the lengths of the paths ``V`` was taken from).
 
     Robot points move at most ``space.point_speed`` (``κ``) per metre of path.
     """
@@ -38,14 +39,18 @@ class StraightPaths(LocalPaths):
         Q0: np.ndarray,
         Q1: np.ndarray,
         V: np.ndarray | None = None,
+        length: np.ndarray | None = None,
     ) -> None:
         Q0, Q1 = np.atleast_2d(Q0), np.atleast_2d(Q1)
         self.V = space.differences(Q0, Q1) if V is None else np.atleast_2d(V)
-        super().__init__(space, Q0, Q1, space.weighted_norms(self.V))
+        super().__init__(space, Q0, Q1, space.weighted_norms(self.V) if length is None else length)
 
     def _fraction(self, edge: np.ndarray, t: np.ndarray) -> np.ndarray:
+        # np.clip's result by np.minimum / np.maximum: a third of its cost on a round's rows
         length = self.length[edge]
-        return np.where(length > 0, self._clip(edge, t) / np.where(length > 0, length, 1.0), 0.0)
+        moves = length > 0
+        t = np.minimum(np.maximum(np.asarray(t, dtype=float), 0.0), length)
+        return np.where(moves, t / np.where(moves, length, 1.0), 0.0)
 
     def eval(self, edge, t):
         edge = np.asarray(edge, dtype=np.int64)
@@ -70,10 +75,10 @@ class StraightPaths(LocalPaths):
         return StraightPaths(self.space, Q0, Q1, (u1 - u0)[:, None] * self.V)
 
     def take(self, idx):
-        return StraightPaths(self.space, self.Q0[idx], self.Q1[idx], self.V[idx])
+        return StraightPaths(self.space, self.Q0[idx], self.Q1[idx], self.V[idx], self.length[idx])
 
-    def reversed(self):
-        return StraightPaths(self.space, self.Q1, self.Q0, -self.V)  # exact on R^n x SO(n)
+    def reversed(self):  # exact on R^n x SO(n)
+        return StraightPaths(self.space, self.Q1, self.Q0, -self.V, self.length)
 
     @classmethod
     def concatenate(cls, parts):
@@ -83,6 +88,7 @@ class StraightPaths(LocalPaths):
             np.concatenate([p.Q0 for p in parts]),
             np.concatenate([p.Q1 for p in parts]),
             np.concatenate([p.V for p in parts]),
+            np.concatenate([p.length for p in parts]),
         )
 
 

@@ -261,10 +261,9 @@ class ContinuousPathValidation(PathValidation):
         if low == high:
             return self.checker.collisions(Q, margin=self.margin(int(low)))
         hits = np.zeros(len(Q), dtype=bool)
-        for k in range(low, high + 1):
+        for k in np.flatnonzero(np.bincount(level - low)) + low:
             rows = level == k
-            if rows.any():
-                hits[rows] = self.checker.collisions(Q[rows], margin=self.margin(int(k)))
+            hits[rows] = self.checker.collisions(Q[rows], margin=self.margin(int(k)))
         return hits
 
     def validate(self, paths: LocalPaths, prefix: Prefix = "longest") -> EdgeResults:
