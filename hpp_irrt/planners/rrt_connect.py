@@ -41,12 +41,41 @@ class RRTConnectOptions(GrowthOptions):
             against all): crate 2.6 s against 4.6, doors 0.90 against 1.23, apartment 0.25
             against 0.36, but hole 0.30 1.39 s against 0.039, silencer 19.7 s (50 %
             solved) against 9.8 (70 %), puzzle_mesh 7.8 against 5.9.
+        grown_nodes: once both trees have this many nodes, rounds take ``grown_batch_size``
+            samples and connect toward ``grown_connect_targets`` new nodes instead (``None``,
+            the default: never). Small trees need every connection (a new node by a narrow
+            passage connects through it); grown trees' connections mostly run along each
+            other and stop at the same obstacles. 10 seeds, today's rounds against
+            ``grown_nodes=512``, 64 samples, 8 targets (median time): doors 0.57 s against
+            0.48, crate 3.03 against 1.92, puzzle_mesh 3.6 (7/10 solved) against 2.0 (9/10),
+            slot 3/10 against 5/10 solved, hole 0.30 0.083 s either way (9/10 against 10/10),
+            hole 0.26 3/10 against 2/10 solved (``benchmarks/results/speed_targets.md``).
+        grown_batch_size: samples per round of grown trees.
+        grown_connect_targets: ``connect_targets`` of grown trees' rounds.
     """
 
     extend_step: float | None = None
     batch_size: int = 32
     try_direct: bool = True
     connect_targets: int = 0
+    grown_nodes: int | None = None
+    grown_batch_size: int = 64
+    grown_connect_targets: int = 8
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.grown_nodes is not None and self.grown_nodes < 1:
+            raise ValueError(f"grown_nodes must be None or >= 1, got {self.grown_nodes}")
+        if self.batch_size < 1 or self.grown_batch_size < 1:
+            raise ValueError(
+                f"batch_size and grown_batch_size must be >= 1, got {self.batch_size}, "
+                f"{self.grown_batch_size}"
+            )
+        if self.connect_targets < 0 or self.grown_connect_targets < 0:
+            raise ValueError(
+                "connect_targets and grown_connect_targets must be >= 0 (0: all), got "
+                f"{self.connect_targets}, {self.grown_connect_targets}"
+            )
 
 
 class RRTConnect(Planner):
@@ -71,16 +100,16 @@ class RRTConnect(Planner):
         a, b = self._active, 1 - self._active
         self._active = b
         tree_a, tree_b = self.trees[a], self.trees[b]
-        n = self.options.batch_size
+        n, targets = self._round_sizes()
         self.stats.iterations += n
         new = self._extend(a, self.problem.space.sample(self.rng, n))
         if new.size == 0:
             return None
         near, gap = tree_b.nearest_many(tree_a.nodes[new])
-        if self.options.connect_targets and new.size > self.options.connect_targets:
+        if targets and new.size > targets:
             # the new nodes nearest to tree b, in their order: the others' connections would
             # start from the same state of tree b, mostly along each other
-            keep = np.sort(np.argsort(gap, kind="stable")[: self.options.connect_targets])
+            keep = np.sort(np.argsort(gap, kind="stable")[:targets])
             new, near = new[keep], near[keep]
         Q_new = tree_a.nodes[new]
         steering_b = self.tree_steering(b)
@@ -97,6 +126,14 @@ class RRTConnect(Planner):
             return self._joined(a, tree_a, tree_b, paths, near_tried, new_tried, int(joined[0]))
         self._grow_along(tree_b, near_tried, paths, result.t)
         return None
+
+    def _round_sizes(self) -> tuple[int, int]:
+        """Samples and connection targets of this round (``grown_nodes``: larger rounds,
+        fewer connections, once both trees are grown)."""
+        opt = self.options
+        if opt.grown_nodes is not None and min(len(t) for t in self.trees) >= opt.grown_nodes:
+            return opt.grown_batch_size, opt.grown_connect_targets
+        return opt.batch_size, opt.connect_targets
 
     def _extend(self, i: int, samples: np.ndarray) -> np.ndarray:
         """Extend tree ``i`` toward ``samples``; the indices of the nodes added."""

@@ -65,3 +65,46 @@ def test_connect_goes_toward_the_new_nodes_nearest_to_the_other_tree(hole, targe
         gaps = np.array([np.min(hole.distance.from_many(old_b, q)) for q in tree_a.nodes[new]])
         nearest = np.sort(np.argsort(gaps, kind="stable")[:targets])
         np.testing.assert_allclose(connect.Q1, tree_a.nodes[new[nearest]][: len(connect)])
+
+
+def test_grown_trees_take_larger_rounds_and_fewer_connections(hole):
+    """Once both trees have ``grown_nodes`` nodes, a round takes ``grown_batch_size``
+    samples and connects toward at most ``grown_connect_targets`` new nodes; before, the
+    ordinary round (every new node)."""
+    options = RRTConnect.Options(
+        try_direct=False, grown_nodes=40, grown_batch_size=48, grown_connect_targets=2
+    )
+    planner = RRTConnect(hole, options, seed=1)
+    planner.start_solve()
+    validate = planner.validation.validate
+    calls = []
+
+    def recording(paths, prefix="longest"):
+        calls.append(paths)
+        return validate(paths, prefix)
+
+    planner.validation.validate = recording
+    seen = set()
+    for _ in range(40):
+        calls.clear()
+        grown = min(len(t) for t in planner.trees) >= 40
+        before = len(planner.trees[planner._active])
+        iterations = planner.stats.iterations
+        if planner.step():
+            break
+        assert planner.stats.iterations - iterations == (48 if grown else 32)
+        assert len(calls[0]) <= (48 if grown else 32)  # the extension
+        added = len(planner.trees[1 - planner._active]) - before
+        if len(calls) == 2:  # the connection: every new node, or the 2 nearest
+            assert len(calls[1]) == (min(added, 2) if grown else added)
+        seen.add(grown)
+    assert seen == {False, True}
+
+
+@pytest.mark.parametrize(
+    "bad", [{"grown_nodes": 0}, {"grown_batch_size": 0}, {"grown_connect_targets": -1}]
+)
+def test_bad_round_options_are_refused(bad):
+    key = next(iter(bad))
+    with pytest.raises(ValueError, match=key):
+        RRTConnect.Options(**bad)
