@@ -35,8 +35,13 @@ from .tree import Tree
 
 @dataclass
 class BiIRRTOptions(RRTConnectOptions):
-    """Options of :class:`BiIRRT` (RRT-Connect's, plus the pseudo-forces and the sampler)."""
+    """Options of :class:`BiIRRT` (RRT-Connect's, plus the pseudo-forces and the sampler).
 
+    ``grown_nodes`` is off: a guided session's rounds keep their size and connections (the
+    larger rounds of grown trees were measured on automatic RRT-Connect only).
+    """
+
+    grown_nodes: int | None = None
     forces: ForceOptions = field(default_factory=ForceOptions)
     sampling: SamplingOptions = field(default_factory=SamplingOptions)
 

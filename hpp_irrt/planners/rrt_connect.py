@@ -5,7 +5,9 @@ as in :mod:`.rrt`); then the other tree greedily *connects* toward every new nod
 ``connect_targets`` nearest to it) — the whole local path from its nearest node is
 validated (in chunks, so an edge stops at its first collision) and nodes are added every ε
 along the longest valid prefix. A local path validated to its end joins the trees. The
-trees then swap roles.
+trees then swap roles. Once both trees are grown (``grown_nodes``, 512 by default), rounds
+take 64 samples and connect toward the 8 new nodes nearest to the other tree: the connections
+of a grown tree's round mostly run along each other and stop at the same obstacles.
 
 The goal tree steers reversed local paths (``SteeringMethod.reversed``) and ranks its
 nodes by ``d(q → node)``: its edges, read from the goal back to the start, run forward —
@@ -42,8 +44,8 @@ class RRTConnectOptions(GrowthOptions):
             against 0.36, but hole 0.30 1.39 s against 0.039, silencer 19.7 s (50 %
             solved) against 9.8 (70 %), puzzle_mesh 7.8 against 5.9.
         grown_nodes: once both trees have this many nodes, rounds take ``grown_batch_size``
-            samples and connect toward ``grown_connect_targets`` new nodes instead (``None``,
-            the default: never). Small trees need every connection (a new node by a narrow
+            samples and connect toward ``grown_connect_targets`` new nodes instead (``None``:
+            never). Small trees need every connection (a new node by a narrow
             passage connects through it); grown trees' connections mostly run along each
             other and stop at the same obstacles. 10 seeds, today's rounds against
             ``grown_nodes=512``, 64 samples, 8 targets (median time): doors 0.57 s against
@@ -58,7 +60,7 @@ class RRTConnectOptions(GrowthOptions):
     batch_size: int = 32
     try_direct: bool = True
     connect_targets: int = 0
-    grown_nodes: int | None = None
+    grown_nodes: int | None = 512
     grown_batch_size: int = 64
     grown_connect_targets: int = 8
 

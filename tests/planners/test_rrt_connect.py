@@ -31,13 +31,8 @@ def test_planar_problem(tmp_path):
     assert_path_collision_free(problem, solution.path.waypoints)
 
 
-@pytest.mark.parametrize("targets", [1, 4])
-def test_connect_goes_toward_the_new_nodes_nearest_to_the_other_tree(hole, targets):
-    """A round's connection validates at most ``connect_targets`` local paths, toward the
-    new nodes of the active tree that are nearest to the other tree."""
-    options = RRTConnect.Options(connect_targets=targets, try_direct=False)
-    planner = RRTConnect(hole, options, seed=2)
-    planner.start_solve()
+def _recorded_validations(planner) -> list:
+    """The local paths of each of ``planner``'s validation calls, appended as it steps."""
     validate = planner.validation.validate
     calls = []
 
@@ -46,6 +41,17 @@ def test_connect_goes_toward_the_new_nodes_nearest_to_the_other_tree(hole, targe
         return validate(paths, prefix)
 
     planner.validation.validate = recording
+    return calls
+
+
+@pytest.mark.parametrize("targets", [1, 4])
+def test_connect_goes_toward_the_new_nodes_nearest_to_the_other_tree(hole, targets):
+    """A round's connection validates at most ``connect_targets`` local paths, toward the
+    new nodes of the active tree that are nearest to the other tree."""
+    options = RRTConnect.Options(connect_targets=targets, try_direct=False)
+    planner = RRTConnect(hole, options, seed=2)
+    planner.start_solve()
+    calls = _recorded_validations(planner)
     for _ in range(6):
         calls.clear()
         size_b = len(planner.trees[1 - planner._active])
@@ -76,14 +82,7 @@ def test_grown_trees_take_larger_rounds_and_fewer_connections(hole):
     )
     planner = RRTConnect(hole, options, seed=1)
     planner.start_solve()
-    validate = planner.validation.validate
-    calls = []
-
-    def recording(paths, prefix="longest"):
-        calls.append(paths)
-        return validate(paths, prefix)
-
-    planner.validation.validate = recording
+    calls = _recorded_validations(planner)
     seen = set()
     for _ in range(40):
         calls.clear()
