@@ -47,7 +47,7 @@ class RRTConnectOptions(GrowthOptions):
             samples and connect toward ``grown_connect_targets`` new nodes instead (``None``:
             never). Small trees need every connection (a new node by a narrow
             passage connects through it); grown trees' connections mostly run along each
-            other and stop at the same obstacles. 10 seeds, today's rounds against
+            other and stop at the same obstacles. 10 seeds, the rounds before it against
             ``grown_nodes=512``, 64 samples, 8 targets (median time): doors 0.57 s against
             0.48, crate 3.03 against 1.92, puzzle_mesh 3.6 (7/10 solved) against 2.0 (9/10),
             slot 3/10 against 5/10 solved, hole 0.30 0.083 s either way (9/10 against 10/10),

@@ -239,17 +239,13 @@ class BezierPaths(LocalPaths):
         inner[self.turning] = np.c_[self.turn[self.turning], np.zeros((self.turning.sum(), 2))]
         return np.concatenate([inner, self.direction[:, None]], axis=1)
 
-    def _u(self, edge: np.ndarray, t: np.ndarray) -> np.ndarray:
-        length = self.length[edge]
-        return np.where(length > 0, self._clip(edge, t) / np.where(length > 0, length, 1.0), 0.0)
-
     def eval(self, edge, t):
         edge = np.asarray(edge, dtype=np.int64)
-        return self._configurations(self._u(edge, t), edge)
+        return self._configurations(self._fraction(edge, t), edge)
 
     def derivative(self, edge, t):
         edge = np.asarray(edge, dtype=np.int64)
-        u = self._u(edge, t)
+        u = self._fraction(edge, t)
         vel, acc = _velocity(self.P[edge], u)
         speed2 = (vel * vel).sum(-1)
         spin = _cross(vel, acc) / np.where(speed2 > 1e-300, speed2, np.inf)
@@ -271,8 +267,8 @@ class BezierPaths(LocalPaths):
 
     def extract(self, t0, t1):
         k = np.arange(len(self))
-        u0 = self._u(k, np.broadcast_to(t0, k.shape))
-        u1 = self._u(k, np.broadcast_to(t1, k.shape))
+        u0 = self._fraction(k, np.broadcast_to(t0, k.shape))
+        u1 = self._fraction(k, np.broadcast_to(t1, k.shape))
         flip = u0 > u1
         lo, hi = np.minimum(u0, u1), np.maximum(u0, u1)
         P = _subdivide(self.P, lo, hi)

@@ -86,7 +86,15 @@ class LocalPaths(ABC):
         return self.Q1
 
     def _clip(self, edge: np.ndarray, t: np.ndarray) -> np.ndarray:
-        return np.clip(np.asarray(t, dtype=float), 0.0, self.length[edge])
+        # np.clip's result by np.minimum / np.maximum: a third of its cost on a round's rows
+        return np.minimum(np.maximum(np.asarray(t, dtype=float), 0.0), self.length[edge])
+
+    def _fraction(self, edge: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """``t / length`` of paths ``edge``, ``t`` clipped to ``[0, length]`` (0 where a path
+        does not move)."""
+        length = self.length[edge]
+        moves = length > 0
+        return np.where(moves, self._clip(edge, t) / np.where(moves, length, 1.0), 0.0)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({len(self)} local paths)"

@@ -45,13 +45,6 @@ class StraightPaths(LocalPaths):
         self.V = space.differences(Q0, Q1) if V is None else np.atleast_2d(V)
         super().__init__(space, Q0, Q1, space.weighted_norms(self.V) if length is None else length)
 
-    def _fraction(self, edge: np.ndarray, t: np.ndarray) -> np.ndarray:
-        # np.clip's result by np.minimum / np.maximum: a third of its cost on a round's rows
-        length = self.length[edge]
-        moves = length > 0
-        t = np.minimum(np.maximum(np.asarray(t, dtype=float), 0.0), length)
-        return np.where(moves, t / np.where(moves, length, 1.0), 0.0)
-
     def eval(self, edge, t):
         edge = np.asarray(edge, dtype=np.int64)
         u = self._fraction(edge, t)
